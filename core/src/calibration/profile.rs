@@ -1,0 +1,223 @@
+//! A device's calibration profile: `s_m = K · s_t + b`, applied as `s_t = K⁻¹ (s_m − b)`.
+
+use crate::sample::{Sample, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// Version of the profile JSON schema; bumped on incompatible changes.
+pub const PROFILE_SCHEMA_VERSION: u32 = 1;
+
+/// Scale (possibly with cross-axis terms) and bias of one triaxial sensor, in the sensor's own
+/// units (g, °/s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LinearCalibration {
+    /// K: measured = K · true + b. Identity when uncalibrated.
+    pub k: [[f64; 3]; 3],
+    /// b, in the sensor's unit.
+    pub b: Vec3,
+}
+
+impl Default for LinearCalibration {
+    fn default() -> Self {
+        Self {
+            k: IDENTITY3,
+            b: [0.0; 3],
+        }
+    }
+}
+
+/// Magnetometer: hard-iron bias (µT) and an optional soft-iron matrix.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct MagnetometerCalibration {
+    /// Hard-iron offset, µT.
+    pub b_ut: Vec3,
+    /// Soft-iron matrix W with `m_true = W⁻¹ (m − b)`... stored as the inverse already applied:
+    /// `m_true = soft_iron · (m − b)`. `None` = identity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub soft_iron: Option<[[f64; 3]; 3]>,
+    /// True when the calibration session judged the magnetometer fit usable (MARG default).
+    #[serde(default)]
+    pub passed: bool,
+}
+
+/// A calibration profile as stored and exchanged (JSON).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationProfile {
+    pub schema_version: u32,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub device_id: Option<String>,
+    /// When the calibration session was recorded (ISO-8601), where known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibrated_at: Option<String>,
+    pub accelerometer: LinearCalibration,
+    /// Gyroscope K and b, b in °/s.
+    pub gyroscope: LinearCalibration,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub magnetometer: Option<MagnetometerCalibration>,
+    /// The quality report of the session that produced the profile (calibration issue).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quality: Option<serde_json::Value>,
+    /// Version of the tool that wrote the profile.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tool_version: Option<String>,
+}
+
+pub const IDENTITY3: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+/// Why a profile cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ProfileError {
+    #[error("calibration profile: unsupported schema_version {0} (this build reads {PROFILE_SCHEMA_VERSION})")]
+    Schema(u32),
+    #[error("calibration profile: {0} scale matrix K is singular or not finite")]
+    Singular(&'static str),
+    #[error("calibration profile: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+impl CalibrationProfile {
+    /// An identity profile (nothing corrected).
+    pub fn identity() -> Self {
+        Self {
+            schema_version: PROFILE_SCHEMA_VERSION,
+            device_id: None,
+            calibrated_at: None,
+            accelerometer: LinearCalibration::default(),
+            gyroscope: LinearCalibration::default(),
+            magnetometer: None,
+            quality: None,
+            tool_version: None,
+        }
+    }
+
+    /// Parses and checks a profile JSON document.
+    pub fn from_json(text: &str) -> Result<Self, ProfileError> {
+        let p: CalibrationProfile = serde_json::from_str(text)?;
+        if p.schema_version != PROFILE_SCHEMA_VERSION {
+            return Err(ProfileError::Schema(p.schema_version));
+        }
+        p.applier()?;
+        Ok(p)
+    }
+
+    /// True when the profile carries a magnetometer calibration that passed its checks.
+    pub fn magnetometer_passed(&self) -> bool {
+        self.magnetometer.map(|m| m.passed).unwrap_or(false)
+    }
+
+    /// Precomputes `K⁻¹` for fast per-sample application.
+    pub fn applier(&self) -> Result<ProfileApplier, ProfileError> {
+        Ok(ProfileApplier {
+            acc_kinv: invert3(&self.accelerometer.k).ok_or(ProfileError::Singular("accelerometer"))?,
+            acc_b: self.accelerometer.b,
+            gyr_kinv: invert3(&self.gyroscope.k).ok_or(ProfileError::Singular("gyroscope"))?,
+            gyr_b: self.gyroscope.b,
+            mag_b: self.magnetometer.map(|m| m.b_ut).unwrap_or([0.0; 3]),
+            mag_w: self.magnetometer.and_then(|m| m.soft_iron).unwrap_or(IDENTITY3),
+        })
+    }
+}
+
+/// A profile ready to apply: inverses precomputed.
+#[derive(Debug, Clone, Copy)]
+pub struct ProfileApplier {
+    acc_kinv: [[f64; 3]; 3],
+    acc_b: Vec3,
+    gyr_kinv: [[f64; 3]; 3],
+    gyr_b: Vec3,
+    mag_b: Vec3,
+    mag_w: [[f64; 3]; 3],
+}
+
+impl ProfileApplier {
+    /// `s_t = K⁻¹ (s_m − b)` for accelerometer and gyroscope; `W (m − b)` for the magnetometer.
+    #[inline]
+    pub fn apply(&self, s: &Sample) -> Sample {
+        Sample {
+            t_s: s.t_s,
+            acc_g: mat_vec(&self.acc_kinv, sub(s.acc_g, self.acc_b)),
+            gyr_dps: mat_vec(&self.gyr_kinv, sub(s.gyr_dps, self.gyr_b)),
+            mag_ut: s.mag_ut.map(|m| mat_vec(&self.mag_w, sub(m, self.mag_b))),
+        }
+    }
+}
+
+#[inline]
+fn sub(a: Vec3, b: Vec3) -> Vec3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+#[inline]
+pub fn mat_vec(m: &[[f64; 3]; 3], v: Vec3) -> Vec3 {
+    [
+        m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+        m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+        m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
+    ]
+}
+
+/// Inverse of a 3×3 matrix, `None` when singular or not finite.
+pub fn invert3(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
+    let inv = nalgebra::Matrix3::from_fn(|r, c| m[r][c]).try_inverse()?;
+    let mut out = [[0.0; 3]; 3];
+    for (r, row) in out.iter_mut().enumerate() {
+        for (c, v) in row.iter_mut().enumerate() {
+            *v = inv[(r, c)];
+        }
+    }
+    out.iter().flatten().all(|v| v.is_finite()).then_some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn apply_inverts_the_sensor_model() {
+        let mut p = CalibrationProfile::identity();
+        p.accelerometer.k = [[1.02, 0.01, 0.0], [0.0, 0.98, 0.0], [0.0, 0.0, 1.01]];
+        p.accelerometer.b = [0.01, -0.02, 0.03];
+        p.gyroscope.k = [[1.01, 0.0, 0.0], [0.0, 0.99, 0.0], [0.0, 0.0, 1.005]];
+        p.gyroscope.b = [0.5, -0.3, 1.2];
+        let truth = Sample {
+            t_s: 1.0,
+            acc_g: [0.1, 0.2, 0.97],
+            gyr_dps: [10.0, -20.0, 30.0],
+            mag_ut: None,
+        };
+        let measured = Sample {
+            acc_g: {
+                let v = mat_vec(&p.accelerometer.k, truth.acc_g);
+                [v[0] + 0.01, v[1] - 0.02, v[2] + 0.03]
+            },
+            gyr_dps: {
+                let v = mat_vec(&p.gyroscope.k, truth.gyr_dps);
+                [v[0] + 0.5, v[1] - 0.3, v[2] + 1.2]
+            },
+            ..truth
+        };
+        let back = p.applier().unwrap().apply(&measured);
+        for i in 0..3 {
+            assert!((back.acc_g[i] - truth.acc_g[i]).abs() < 1e-12);
+            assert!((back.gyr_dps[i] - truth.gyr_dps[i]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn json_round_trip_and_schema_check() {
+        let p = CalibrationProfile::identity();
+        let text = serde_json::to_string(&p).unwrap();
+        assert_eq!(CalibrationProfile::from_json(&text).unwrap(), p);
+        let bad = text.replace("\"schema_version\":1", "\"schema_version\":99");
+        assert!(matches!(
+            CalibrationProfile::from_json(&bad),
+            Err(ProfileError::Schema(99))
+        ));
+    }
+
+    #[test]
+    fn singular_scale_is_refused() {
+        let mut p = CalibrationProfile::identity();
+        p.gyroscope.k = [[0.0; 3]; 3];
+        assert!(matches!(p.applier(), Err(ProfileError::Singular("gyroscope"))));
+    }
+}

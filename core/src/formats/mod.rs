@@ -1,0 +1,4 @@
+//! Recording formats: canonical CSV (here), and (formats issue) Axivity CWA, mapped CSV,
+//! compressed input and detection by content.
+
+pub mod canonical_csv;

@@ -1,0 +1,144 @@
+//! The analysis output: the `rotometer analyze --json` document, which the server stores as is.
+//!
+//! Field names are a contract (README "Output fields"); add fields, never rename or drop them.
+
+use crate::counter::{Direction, LEVELS_DEG, TurnEvent};
+use crate::error::Warning;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Version of the signal pipeline; stored with every result so re-analyses can be told apart.
+pub const ALGORITHM_VERSION: &str = concat!("rotometer-core ", env!("CARGO_PKG_VERSION"), " / pipeline 1");
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AnalysisReport {
+    pub input: InputSummary,
+    pub method: MethodSummary,
+    /// Ambulation segments (or, with ambulation off, the stretches between gaps).
+    pub segments: Vec<Segment>,
+    pub turns: Vec<TurnEvent>,
+    /// Keys "90", "180", "270", "360".
+    pub counts: BTreeMap<String, LevelCounts>,
+    pub heading: HeadingSeries,
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct InputSummary {
+    /// File name as given.
+    pub source: String,
+    pub format: Option<crate::recording::Format>,
+    pub samples: u64,
+    pub duration_s: f64,
+    /// Effective sampling rate: (samples − 1) / duration, excluding gaps.
+    pub rate_hz: f64,
+    pub gaps: Vec<Gap>,
+    pub warnings: Vec<Warning>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub device_id: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_time: Option<String>,
+}
+
+/// A stretch without samples longer than the pipeline's gap limit. The filter is
+/// re-initialised and the counters are reset after it: nothing is integrated across a gap.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Gap {
+    /// Time of the last sample before the gap, s.
+    pub start_s: f64,
+    /// Time of the first sample after the gap, s.
+    pub end_s: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MethodSummary {
+    /// "marg", "imu", "raw" or "mag".
+    pub name: String,
+    /// Madgwick gain, rad/s.
+    pub beta: f64,
+    /// The calibration profile applied (device id and schema), or `null`.
+    pub calibration: Option<CalibrationUsed>,
+    /// Sensor → body mapping as signed axes (e.g. "-z,y,x"), and how it was chosen.
+    pub mounting: String,
+    pub mounting_source: String,
+    pub algorithm_version: String,
+    /// Gyroscope zero-rate offset removed at run time (°/s, sensor frame), and how it was found.
+    pub gyro_bias: GyroBiasSummary,
+    pub counter: crate::counter::CounterParams,
+    /// Largest time step integrated, s; longer steps are gaps.
+    pub max_gap_s: f64,
+    /// Why the method was chosen when the user did not choose.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub method_reason: Option<String>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationUsed {
+    pub device_id: Option<String>,
+    pub calibrated_at: Option<String>,
+    pub magnetometer_passed: bool,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GyroBiasSummary {
+    /// "auto" or "off".
+    pub mode: String,
+    /// The offset removed at the start, °/s (after the profile's bias, if any).
+    pub initial_dps: [f64; 3],
+    /// Number of rest periods the estimate used.
+    pub rest_periods: u64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Segment {
+    pub start_s: f64,
+    pub end_s: f64,
+    /// Steps detected in the segment, where an ambulation detector ran.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps: Option<u64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct LevelCounts {
+    pub left: u64,
+    pub right: u64,
+    /// `(R − L) / (R + L)`; `null` when no turn was counted.
+    pub laterality_index: Option<f64>,
+}
+
+/// The unwrapped heading (positive = left), decimated for output.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct HeadingSeries {
+    pub t0_s: f64,
+    pub rate_hz: f64,
+    pub deg: Vec<f64>,
+}
+
+/// Laterality index `(R − L) / (R + L)`, `None` when both are zero.
+pub fn laterality_index(left: u64, right: u64) -> Option<f64> {
+    let n = left + right;
+    (n > 0).then(|| (right as f64 - left as f64) / n as f64)
+}
+
+/// Counts per level and direction.
+pub fn count_levels(turns: &[TurnEvent]) -> BTreeMap<String, LevelCounts> {
+    let mut out = BTreeMap::new();
+    for level in LEVELS_DEG {
+        let left = turns
+            .iter()
+            .filter(|t| t.level_deg == level && t.direction == Direction::Left)
+            .count() as u64;
+        let right = turns
+            .iter()
+            .filter(|t| t.level_deg == level && t.direction == Direction::Right)
+            .count() as u64;
+        out.insert(
+            level.to_string(),
+            LevelCounts {
+                left,
+                right,
+                laterality_index: laterality_index(left, right),
+            },
+        );
+    }
+    out
+}

@@ -1,0 +1,1 @@
+//! Simulator: walking subjects, sensor errors, ground truth. (being written)

@@ -1,0 +1,1 @@
+//! Validation on a known path (issue: Table 2 method). (being written)

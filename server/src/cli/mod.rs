@@ -1,0 +1,11 @@
+//! One file per subcommand: its arguments (`Args`) and `run`.
+
+pub mod analyze;
+pub mod bench;
+pub mod calibrate;
+pub mod convert;
+pub mod info;
+pub mod serve;
+pub mod simulate;
+pub mod token;
+pub mod validate;

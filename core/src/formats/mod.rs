@@ -2,3 +2,5 @@
 //! compressed input and detection by content.
 
 pub mod canonical_csv;
+
+pub use canonical_csv::CanonicalCsvReader;

@@ -27,6 +27,7 @@ pub mod report;
 pub mod sample;
 pub mod sim;
 pub mod source;
+pub mod source_thread;
 pub mod stats;
 pub mod validation;
 

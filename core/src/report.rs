@@ -84,8 +84,8 @@ pub struct GyroBiasSummary {
     pub mode: String,
     /// The offset removed at the start, °/s (after the profile's bias, if any).
     pub initial_dps: [f64; 3],
-    /// Number of rest periods the estimate used.
-    pub rest_periods: u64,
+    /// Number of 1-second rest windows the estimate used (start and run time).
+    pub rest_windows: u64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

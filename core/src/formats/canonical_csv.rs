@@ -311,16 +311,16 @@ impl<R: Read> CanonicalCsvReader<R> {
             return None;
         }
         let t = vals[0];
-        if let Some(prev) = self.prev_t {
-            if t <= prev {
-                let reason = if t == prev {
-                    format!("timestamp {t} repeats the previous line's")
-                } else {
-                    format!("timestamp goes backwards: {t} after {prev}")
-                };
-                self.push_issue(line_no, Some(0), reason);
-                return None;
-            }
+        if let Some(prev) = self.prev_t
+            && t <= prev
+        {
+            let reason = if t == prev {
+                format!("timestamp {t} repeats the previous line's")
+            } else {
+                format!("timestamp goes backwards: {t} after {prev}")
+            };
+            self.push_issue(line_no, Some(0), reason);
+            return None;
         }
         self.prev_t = Some(t);
         Some(Sample {

@@ -1,9 +1,176 @@
-//! `rotometer analyze` (being written).
+//! `rotometer analyze`: count turns in one recording, offline.
+
+use super::input::open_recording;
+use anyhow::Context;
+use rotometer_core::calibration::CalibrationProfile;
+use rotometer_core::mounting::MountingSpec;
+use rotometer_core::orientation::Method;
+use rotometer_core::pipeline::{AnalysisConfig, GyroBiasMode, NoObserver, Observer, analyze};
+use rotometer_core::report::AnalysisReport;
+use std::io::Write;
+use std::path::PathBuf;
 
 /// Arguments of `rotometer analyze`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The recording (canonical CSV).
+    pub file: PathBuf,
+    /// Sensor combination: marg, imu, raw or mag. Default: MARG with a calibration profile whose
+    /// magnetometer passed, else IMU.
+    #[arg(long)]
+    pub method: Option<Method>,
+    /// Madgwick gain β, rad/s (default 0.03; 1.0 for mag).
+    #[arg(long)]
+    pub beta: Option<f64>,
+    /// Calibration profile JSON (`rotometer calibrate` writes one).
+    #[arg(long)]
+    pub calibration: Option<PathBuf>,
+    /// `auto` (vertical axis from gravity) or signed sensor axes for body x,y,z, e.g. `-z,y,x`.
+    #[arg(long, default_value = "auto")]
+    pub mounting: MountingSpec,
+    /// `auto`: estimate the gyroscope zero-rate offset from motionless periods; `off`: do not.
+    /// Default auto (off for --method raw).
+    #[arg(long, value_parser = parse_bias)]
+    pub gyro_bias: Option<GyroBiasMode>,
+    /// Print one JSON document instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the full-rate heading as CSV (`t_s,heading_deg`).
+    #[arg(long)]
+    pub heading_out: Option<PathBuf>,
+    /// Rate of the decimated heading series in the JSON output, Hz.
+    #[arg(long, default_value_t = 5.0)]
+    pub heading_rate_hz: f64,
+    /// Largest time step integrated, s; a longer one is a gap.
+    #[arg(long, default_value_t = 0.1)]
+    pub max_gap_s: f64,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("'rotometer analyze' is not implemented yet")
+fn parse_bias(s: &str) -> Result<GyroBiasMode, String> {
+    match s {
+        "auto" => Ok(GyroBiasMode::Auto),
+        "off" => Ok(GyroBiasMode::Off),
+        _ => Err(format!("'{s}': expected auto or off")),
+    }
+}
+
+impl Args {
+    /// The analysis configuration these arguments describe.
+    pub fn config(&self) -> anyhow::Result<AnalysisConfig> {
+        let calibration = match &self.calibration {
+            Some(p) => {
+                let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+                Some(CalibrationProfile::from_json(&text).with_context(|| p.display().to_string())?)
+            }
+            None => None,
+        };
+        Ok(AnalysisConfig {
+            method: self.method,
+            beta: self.beta,
+            calibration,
+            mounting: self.mounting.clone(),
+            gyro_bias: self.gyro_bias,
+            heading_rate_hz: self.heading_rate_hz,
+            max_gap_s: self.max_gap_s,
+            ..AnalysisConfig::default()
+        })
+    }
+}
+
+/// Writes `t_s,heading_deg` lines through a buffer.
+struct HeadingCsv<W: Write> {
+    out: W,
+    error: Option<std::io::Error>,
+}
+
+impl<W: Write> Observer for HeadingCsv<W> {
+    fn heading(&mut self, t_s: f64, heading_deg: f64) {
+        if self.error.is_none() {
+            if let Err(e) = writeln!(self.out, "{t_s},{heading_deg:.4}") {
+                self.error = Some(e);
+            }
+        }
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let config = args.config()?;
+    let mut source = open_recording(&args.file)?;
+    let report = match &args.heading_out {
+        Some(path) => {
+            // Written to a temporary name and renamed at the end: never a half-written file.
+            let tmp = path.with_extension("csv.partial");
+            let file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+            let mut obs = HeadingCsv {
+                out: std::io::BufWriter::new(file),
+                error: None,
+            };
+            writeln!(obs.out, "t_s,heading_deg")?;
+            let result = analyze(&mut source, &config, &mut obs);
+            let report = match result {
+                Ok(r) => r,
+                Err(e) => {
+                    let _ = std::fs::remove_file(&tmp);
+                    return Err(e.into());
+                }
+            };
+            if let Some(e) = obs.error {
+                let _ = std::fs::remove_file(&tmp);
+                return Err(anyhow::Error::new(e).context(format!("writing {}", tmp.display())));
+            }
+            obs.out.flush()?;
+            std::fs::rename(&tmp, path)?;
+            report
+        }
+        None => analyze(&mut source, &config, &mut NoObserver)?,
+    };
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    if args.json {
+        serde_json::to_writer_pretty(&mut out, &report)?;
+        writeln!(out)?;
+    } else {
+        write_table(&mut out, &report)?;
+    }
+    Ok(())
+}
+
+/// The human-readable summary.
+pub fn write_table(out: &mut impl Write, r: &AnalysisReport) -> std::io::Result<()> {
+    let i = &r.input;
+    writeln!(
+        out,
+        "{}: {} samples, {:.1} s at {:.2} Hz, {} gap(s)",
+        i.source,
+        i.samples,
+        i.duration_s,
+        i.rate_hz,
+        i.gaps.len()
+    )?;
+    let m = &r.method;
+    writeln!(
+        out,
+        "method {} (β = {}; {}), mounting {} [{}], gyro offset {} {:?} °/s from {} rest window(s)",
+        m.name,
+        m.beta,
+        m.method_reason.as_deref().unwrap_or(""),
+        m.mounting,
+        m.mounting_source,
+        m.gyro_bias.mode,
+        m.gyro_bias.initial_dps.map(|v| (v * 1000.0).round() / 1000.0),
+        m.gyro_bias.rest_windows
+    )?;
+    for w in &i.warnings {
+        writeln!(out, "warning [{}]: {}", w.kind, w.message)?;
+    }
+    writeln!(out, "{} segment(s), {} turn event(s)", r.segments.len(), r.turns.len())?;
+    writeln!(out, "{:>6} {:>6} {:>6} {:>7}", "level", "left", "right", "LI")?;
+    for (level, c) in &r.counts {
+        let li = c
+            .laterality_index
+            .map(|v| format!("{v:+.2}"))
+            .unwrap_or_else(|| "—".into());
+        writeln!(out, "{:>5}° {:>6} {:>6} {:>7}", level, c.left, c.right, li)?;
+    }
+    Ok(())
 }

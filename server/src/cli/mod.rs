@@ -5,6 +5,7 @@ pub mod bench;
 pub mod calibrate;
 pub mod convert;
 pub mod info;
+pub mod input;
 pub mod serve;
 pub mod simulate;
 pub mod token;

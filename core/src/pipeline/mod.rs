@@ -1,5 +1,13 @@
 //! The whole method on one recording, streaming: samples → calibration → mounting → gyro bias →
 //! orientation → heading → segments → counters → report.
+//!
+//! Memory is bounded: only the first minutes (the *prefix*, used to choose the mounting, the
+//! starting gyroscope offset and the initial orientation) are buffered; everything after streams
+//! through, and the heading kept for the report is decimated.
+
+pub mod prefix;
+pub mod rest;
+mod run;
 
 use crate::calibration::CalibrationProfile;
 use crate::counter::CounterParams;
@@ -30,7 +38,8 @@ pub struct AnalysisConfig {
     pub beta: Option<f64>,
     pub calibration: Option<CalibrationProfile>,
     pub mounting: MountingSpec,
-    pub gyro_bias: GyroBiasMode,
+    /// `None` = auto, except for RAW (which means raw: no calibration, no offset estimation).
+    pub gyro_bias: Option<GyroBiasMode>,
     pub counter: CounterParams,
     /// Rate of the heading series kept in the report, Hz (the full rate goes to the observer).
     pub heading_rate_hz: f64,
@@ -45,7 +54,7 @@ impl Default for AnalysisConfig {
             beta: None,
             calibration: None,
             mounting: MountingSpec::Auto,
-            gyro_bias: GyroBiasMode::Auto,
+            gyro_bias: None,
             counter: CounterParams::default(),
             heading_rate_hz: 5.0,
             max_gap_s: 0.1,
@@ -78,11 +87,55 @@ pub enum AnalysisError {
 }
 
 /// Analyses one recording. Memory stays bounded whatever the recording's length.
+///
+/// A recording rejected by its reader (or by the plausibility checks) yields an error and no
+/// report: nothing computed from a bad file is returned.
 pub fn analyze<S: SampleSource + ?Sized>(
     src: &mut S,
     config: &AnalysisConfig,
     observer: &mut dyn Observer,
 ) -> Result<AnalysisReport, AnalysisError> {
-    let _ = (src, config, observer);
-    unimplemented!("pipeline being written")
+    run::run(src, config, observer)
+}
+
+impl AnalysisConfig {
+    /// The method to use and why: the user's choice, else MARG when a calibration profile with a
+    /// passing magnetometer calibration is given and the recording has a magnetometer, else IMU
+    /// (the paper's advice: the magnetometer is easily disturbed indoors).
+    pub fn resolve_method(&self, has_magnetometer: bool) -> (Method, String) {
+        if let Some(m) = self.method {
+            return (m, "chosen by the user".into());
+        }
+        let mag_ok = self
+            .calibration
+            .as_ref()
+            .map(|p| p.magnetometer_passed())
+            .unwrap_or(false);
+        if mag_ok && has_magnetometer {
+            (
+                Method::Marg,
+                "calibration profile with a passing magnetometer calibration".into(),
+            )
+        } else if !has_magnetometer {
+            (Method::Imu, "recording has no magnetometer".into())
+        } else if self.calibration.is_some() {
+            (
+                Method::Imu,
+                "the calibration profile's magnetometer did not pass (or is missing)".into(),
+            )
+        } else {
+            (
+                Method::Imu,
+                "no calibration profile: the magnetometer is not trusted".into(),
+            )
+        }
+    }
+
+    pub fn resolve_gyro_bias(&self, method: Method) -> GyroBiasMode {
+        self.gyro_bias.unwrap_or(if method == Method::Raw {
+            GyroBiasMode::Off
+        } else {
+            GyroBiasMode::Auto
+        })
+    }
 }

@@ -1,0 +1,347 @@
+//! The streaming loop behind [`super::analyze`].
+
+use super::prefix::{INIT_S, PrefixCollector, mean_of};
+use super::rest::GyroOffset;
+use super::{AnalysisConfig, AnalysisError, GyroBiasMode, Observer};
+use crate::calibration::ProfileApplier;
+use crate::checks::PlausibilityCheck;
+use crate::counter::{TurnCounters, TurnEvent};
+use crate::heading::HeadingTracker;
+use crate::mounting::{Mounting, MountingSpec, detect_vertical};
+use crate::orientation::{OrientationFilter, dps_to_rad};
+use crate::report::{
+    ALGORITHM_VERSION, AnalysisReport, CalibrationUsed, Gap, GyroBiasSummary, HeadingSeries, InputSummary,
+    MethodSummary, Segment, count_levels,
+};
+use crate::sample::Sample;
+use crate::source::SampleSource;
+
+/// Samples requested from the reader per call.
+const BLOCK: usize = 8192;
+
+pub(super) fn run<S: SampleSource + ?Sized>(
+    src: &mut S,
+    config: &AnalysisConfig,
+    observer: &mut dyn Observer,
+) -> Result<AnalysisReport, AnalysisError> {
+    let meta = src.meta().clone();
+    let file = meta.source.clone();
+    let (method, method_reason) = config.resolve_method(meta.has_magnetometer);
+    if method.uses_magnetometer() && !meta.has_magnetometer {
+        return Err(AnalysisError::Unusable {
+            file,
+            reason: format!("method {method} needs magnetometer channels, and the recording has none (use imu)"),
+        });
+    }
+    if !meta.has_gyroscope && method != crate::orientation::Method::Mag {
+        return Err(AnalysisError::Unusable {
+            file,
+            reason: format!(
+                "the recording has no gyroscope (accelerometer-only logger): method {method} cannot track heading"
+            ),
+        });
+    }
+    let applier: Option<ProfileApplier> = match (&config.calibration, method.applies_calibration()) {
+        (Some(p), true) => Some(p.applier()?),
+        _ => None,
+    };
+    let calibrate = |s: &Sample| match &applier {
+        Some(a) => a.apply(s),
+        None => *s,
+    };
+    let bias_mode = config.resolve_gyro_bias(method);
+    let beta = config.beta.unwrap_or(method.default_beta());
+
+    // 1. Buffer the prefix.
+    let mut checks = PlausibilityCheck::default();
+    let mut prefix = PrefixCollector::default();
+    let mut block: Vec<Sample> = Vec::with_capacity(BLOCK);
+    let mut carry: Vec<Sample> = Vec::new();
+    let mut eof = false;
+    'prefix: loop {
+        block.clear();
+        if src.read_block(&mut block, BLOCK)? == 0 {
+            eof = true;
+            break;
+        }
+        for (i, s) in block.iter().enumerate() {
+            let c = calibrate(s);
+            checks.push(&c);
+            if prefix.push(c) {
+                carry.extend(block[i + 1..].iter().map(&calibrate));
+                for c in &carry {
+                    checks.push(c);
+                }
+                break 'prefix;
+            }
+        }
+    }
+    if prefix.samples.is_empty() {
+        return Err(AnalysisError::Unusable {
+            file,
+            reason: "the recording contains no samples".into(),
+        });
+    }
+
+    // 2. Decide mounting, starting offset and initial orientation from the prefix.
+    let (mounting, mounting_source) = match &config.mounting {
+        MountingSpec::Fixed(m) => (*m, "given".to_string()),
+        MountingSpec::Auto => (
+            detect_vertical(prefix.mean_gravity()),
+            "auto (vertical axis from mean gravity)".to_string(),
+        ),
+    };
+    let initial_offset = match bias_mode {
+        GyroBiasMode::Auto => prefix.gyro_offset(),
+        GyroBiasMode::Off => None,
+    };
+    let mut proc = Processor::new(config, method, beta, mounting, bias_mode, initial_offset);
+    let t_first = prefix.samples[0].t_s;
+    let init: Vec<Sample> = prefix
+        .samples
+        .iter()
+        .take_while(|s| s.t_s - t_first < INIT_S)
+        .map(|s| mounting.apply(s))
+        .collect();
+    let mag_init = init
+        .iter()
+        .all(|s| s.mag_ut.is_some())
+        .then(|| mean_of(init.iter().filter_map(|s| s.mag_ut)));
+    proc.filter.initialise(mean_of(init.iter().map(|s| s.acc_g)), mag_init);
+
+    // 3. Stream: prefix, carry, then the rest of the input.
+    for s in prefix.samples.iter().chain(carry.iter()) {
+        proc.process(s, observer);
+    }
+    drop(prefix);
+    drop(carry);
+    // After the prefix loop hit the end of input, nothing is left to stream.
+    while !eof {
+        block.clear();
+        if src.read_block(&mut block, BLOCK)? == 0 {
+            eof = true;
+            continue;
+        }
+        for s in &block {
+            let c = calibrate(s);
+            checks.push(&c);
+            proc.process(&c, observer);
+        }
+        if let Some(p) = src.progress() {
+            observer.progress(p);
+        }
+    }
+    observer.progress(1.0);
+
+    checks.unit_issues(&file, meta.has_gyroscope).into_result(&file)?;
+    let mut warnings = src.warnings().to_vec();
+    warnings.extend(checks.magnetometer_warning());
+    Ok(proc.finish(
+        config,
+        &meta,
+        method,
+        method_reason,
+        beta,
+        mounting_source,
+        warnings,
+        applier.is_some(),
+    ))
+}
+
+/// Per-sample state of the chain mounting → offset → filter → heading → counters.
+struct Processor {
+    mounting: Mounting,
+    filter: OrientationFilter,
+    heading: HeadingTracker,
+    counters: TurnCounters,
+    offset: Option<GyroOffset>,
+    bias_mode: GyroBiasMode,
+    max_gap_s: f64,
+    prev_t: Option<f64>,
+    first_t: f64,
+    samples: u64,
+    integrated_s: f64,
+    intervals: u64,
+    gaps: Vec<Gap>,
+    segments: Vec<Segment>,
+    segment_start: f64,
+    turns: Vec<TurnEvent>,
+    heading_out: HeadingSeries,
+    heading_period_s: f64,
+}
+
+impl Processor {
+    fn new(
+        config: &AnalysisConfig,
+        method: crate::orientation::Method,
+        beta: f64,
+        mounting: Mounting,
+        bias_mode: GyroBiasMode,
+        initial_offset: Option<(crate::sample::Vec3, u64)>,
+    ) -> Self {
+        let rate = if config.heading_rate_hz > 0.0 {
+            config.heading_rate_hz
+        } else {
+            1.0
+        };
+        Self {
+            mounting,
+            filter: OrientationFilter::new(method, beta),
+            heading: HeadingTracker::new(),
+            counters: TurnCounters::new(&config.counter),
+            offset: (bias_mode == GyroBiasMode::Auto).then(|| GyroOffset::new(initial_offset)),
+            bias_mode,
+            max_gap_s: config.max_gap_s,
+            prev_t: None,
+            first_t: 0.0,
+            samples: 0,
+            integrated_s: 0.0,
+            intervals: 0,
+            gaps: Vec::new(),
+            segments: Vec::new(),
+            segment_start: 0.0,
+            turns: Vec::new(),
+            heading_out: HeadingSeries {
+                t0_s: 0.0,
+                rate_hz: rate,
+                deg: Vec::new(),
+            },
+            heading_period_s: 1.0 / rate,
+        }
+    }
+
+    /// One calibrated, sensor-frame sample.
+    #[inline]
+    fn process(&mut self, s: &Sample, observer: &mut dyn Observer) {
+        let mut gyr = s.gyr_dps;
+        if let Some(off) = &mut self.offset {
+            off.push(s.t_s, s.gyr_dps, s.acc_g);
+            for (g, o) in gyr.iter_mut().zip(off.current_dps) {
+                *g -= o;
+            }
+        }
+        let body = Sample {
+            t_s: s.t_s,
+            acc_g: self.mounting.to_body(s.acc_g),
+            gyr_dps: self.mounting.to_body(gyr),
+            mag_ut: s.mag_ut.map(|m| self.mounting.to_body(m)),
+        };
+        match self.prev_t {
+            None => {
+                self.first_t = s.t_s;
+                self.segment_start = s.t_s;
+                self.heading_out.t0_s = s.t_s;
+            }
+            Some(prev) => {
+                let dt = s.t_s - prev;
+                if dt > self.max_gap_s {
+                    // Nothing is integrated across a gap: restart the filter from this sample's
+                    // gravity (and field), keep the heading's value, reset turns in progress.
+                    self.gaps.push(Gap {
+                        start_s: prev,
+                        end_s: s.t_s,
+                    });
+                    self.segments.push(Segment {
+                        start_s: self.segment_start,
+                        end_s: prev,
+                        steps: None,
+                    });
+                    self.segment_start = s.t_s;
+                    self.filter.initialise(body.acc_g, body.mag_ut);
+                    self.heading.break_continuity();
+                    self.counters.reset();
+                    if let Some(off) = &mut self.offset {
+                        off.break_continuity();
+                    }
+                } else {
+                    self.filter.update(&body, dps_to_rad(body.gyr_dps), dt);
+                    self.integrated_s += dt;
+                    self.intervals += 1;
+                }
+            }
+        }
+        self.prev_t = Some(s.t_s);
+        self.samples += 1;
+        let h = self.heading.update(&self.filter.quaternion());
+        observer.heading(s.t_s, h);
+        let out = &mut self.heading_out;
+        while s.t_s >= out.t0_s + out.deg.len() as f64 * self.heading_period_s {
+            out.deg.push(h);
+        }
+        self.counters.push(s.t_s, h, &mut self.turns);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn finish(
+        mut self,
+        config: &AnalysisConfig,
+        meta: &crate::recording::RecordingMeta,
+        method: crate::orientation::Method,
+        method_reason: String,
+        beta: f64,
+        mounting_source: String,
+        warnings: Vec<crate::error::Warning>,
+        calibrated: bool,
+    ) -> AnalysisReport {
+        let last_t = self.prev_t.unwrap_or(self.first_t);
+        self.segments.push(Segment {
+            start_s: self.segment_start,
+            end_s: last_t,
+            steps: None,
+        });
+        let input = InputSummary {
+            source: meta.source.clone(),
+            format: meta.format,
+            samples: self.samples,
+            duration_s: last_t - self.first_t,
+            rate_hz: if self.integrated_s > 0.0 {
+                self.intervals as f64 / self.integrated_s
+            } else {
+                0.0
+            },
+            gaps: self.gaps,
+            warnings,
+            device_id: meta.device_id.clone(),
+            start_time: meta.start_time.clone(),
+        };
+        let calibration = config
+            .calibration
+            .as_ref()
+            .filter(|_| calibrated)
+            .map(|p| CalibrationUsed {
+                device_id: p.device_id.clone(),
+                calibrated_at: p.calibrated_at.clone(),
+                magnetometer_passed: p.magnetometer_passed(),
+            });
+        let (initial_dps, rest_periods) = match &self.offset {
+            Some(o) => (o.initial_dps, o.rest_windows()),
+            None => ([0.0; 3], 0),
+        };
+        AnalysisReport {
+            input,
+            method: MethodSummary {
+                name: method.name().to_string(),
+                beta,
+                calibration,
+                mounting: self.mounting.describe(),
+                mounting_source,
+                algorithm_version: ALGORITHM_VERSION.to_string(),
+                gyro_bias: GyroBiasSummary {
+                    mode: match self.bias_mode {
+                        GyroBiasMode::Auto => "auto".into(),
+                        GyroBiasMode::Off => "off".into(),
+                    },
+                    initial_dps,
+                    rest_windows: rest_periods,
+                },
+                counter: config.counter.clone(),
+                max_gap_s: self.max_gap_s,
+                method_reason: Some(method_reason),
+            },
+            segments: self.segments,
+            counts: count_levels(&self.turns),
+            turns: self.turns,
+            heading: self.heading_out,
+        }
+    }
+}

@@ -1,41 +1,90 @@
 //! Tilt-robust heading from the paper's twelve heading vectors (ALGORITHM.md §4).
+//!
+//! # The rule
+//!
+//! Twelve body-frame vectors `h_n = [cos nφ, sin nφ, 0]` (φ = 30°) lie in the body's transverse
+//! plane. Rotated into the earth frame, the one closest to horizontal (smallest |z|) has a
+//! well-conditioned azimuth whatever the tilt: its horizontal projection is never shorter than
+//! `cos 15°`. The heading *increment* from sample t−1 to t is the change of azimuth of the
+//! vector chosen at t−1, evaluated at t−1 and at t, so switching vectors never injects the
+//! `nφ` offset as a jump. Increments are accumulated without wrapping (degrees, unbounded).
+//!
+//! Vectors `n` and `n + 6` are antipodal: same |z|, same azimuth change, offsets differing by
+//! exactly 180°. Only `n = 0..5` are therefore examined; the result is identical to searching
+//! all twelve.
+//!
+//! # What the heading measures, and the upside-down sign rule
+//!
+//! For an exactly horizontal vector the azimuth rate equals the earth-vertical component of
+//! the angular velocity, so the heading is (up to the chosen vector's small elevation) the
+//! integral of the rotation about **earth z**: counter-clockwise seen from above is positive,
+//! a left turn, at every tilt. A yaw about earth z at any fixed tilt — upright, lying face
+//! down, upside down — gives increments exactly equal to the yaw.
+//!
+//! The paper (and ALGORITHM.md §4) warns that beyond ±90° of tilt "the direction of rotation
+//! is reversed" and asks for the sign of the body z axis's earth z component. That reversal
+//! concerns angles read in the *body* frame: with the body upside down, a rotation about
+//! body +z is a clockwise rotation seen from above, and the paper's absolute formula
+//! `atan2(h_y, h_x) − nφ` mixes a body-frame offset `nφ` with an earth-frame azimuth. Here the
+//! increments are measured in the earth frame, so left/right stay correct by construction and
+//! no sign flip is applied to them (applying one would turn a counter-clockwise rotation of an
+//! inverted body into a "right" turn). The sign rule is applied where the body frame does
+//! enter: the absolute starting heading `azimuth(h_n) − sign(z_z)·nφ`, which is the azimuth of
+//! the body's forward axis for tilts about body x or y, upright or inverted.
+//! `core/tests/heading_rotations.rs` checks all of this against analytic rotations.
 
 use crate::orientation::Quaternion;
 
-/// Spacing of the twelve body-frame heading vectors, 30°.
-const PHI_RAD: f64 = std::f64::consts::PI / 6.0;
+/// Spacing of the body-frame heading vectors, 30° (the paper's φ), in radians.
+pub const PHI_RAD: f64 = std::f64::consts::PI / 6.0;
 
-/// `(cos nφ, sin nφ)` for n = 0..11.
-fn vector_table() -> [(f64, f64); 12] {
-    let mut t = [(0.0, 0.0); 12];
-    for (n, e) in t.iter_mut().enumerate() {
-        let a = n as f64 * PHI_RAD;
-        *e = (a.cos(), a.sin());
+/// `(cos nφ, sin nφ)` for n = 0..5 (n = 6..11 are their negatives).
+const HALF_TABLE: [(f64, f64); 6] = [
+    (1.0, 0.0),
+    (0.866_025_403_784_438_6, 0.5),
+    (0.5, 0.866_025_403_784_438_6),
+    (0.0, 1.0),
+    (-0.5, 0.866_025_403_784_438_6),
+    (-0.866_025_403_784_438_6, 0.5),
+];
+
+/// Below this |tan Δ| an increment's angle is evaluated by its Taylor series (8 terms, error
+/// < 1e-18 rad) instead of `atan2`: 0.1 ≈ 5.7° per sample, i.e. 285°/s at 50 Hz. Larger
+/// increments take `atan2`. The series is several times cheaper than libm's `atan2`.
+const SERIES_MAX_TAN: f64 = 0.1;
+
+/// `atan2(cross, dot)` — the signed angle between two vectors — fast for small angles.
+#[inline(always)]
+fn small_angle(cross: f64, dot: f64) -> f64 {
+    if dot > 0.0 && cross.abs() <= SERIES_MAX_TAN * dot {
+        let r = cross / dot;
+        let r2 = r * r;
+        // atan r = r − r³/3 + r⁵/5 − … − r¹⁵/15 (Horner in r²).
+        let p = 1.0 / 13.0 - r2 * (1.0 / 15.0);
+        let p = -1.0 / 11.0 + r2 * p;
+        let p = 1.0 / 9.0 + r2 * p;
+        let p = -1.0 / 7.0 + r2 * p;
+        let p = 1.0 / 5.0 + r2 * p;
+        let p = -1.0 / 3.0 + r2 * p;
+        r + r * r2 * p
+    } else {
+        cross.atan2(dot)
     }
-    t
 }
 
 /// Accumulates a continuous (unwrapped) heading in degrees, positive = left (counter-clockwise
-/// seen from above).
-///
-/// Each body-frame vector `h_n = [cos nφ, sin nφ, 0]` is rotated into the earth frame; the one
-/// closest to horizontal (smallest |z|) is the most trustworthy. The heading *increment* from
-/// t−1 to t is the change of that one vector's earth-frame azimuth, so switching to another
-/// vector never injects the `nφ` offset as a jump.
-///
-/// Sign when upside down: because the increment is measured on earth-frame vectors, a
-/// counter-clockwise rotation about earth z is positive however the body is tilted — even with
-/// the body's vertical axis pointing down. (A yaw read off body axes would reverse there, which
-/// is why ALGORITHM.md asks for the body-z sign correction; measuring in the earth frame
-/// satisfies that requirement by construction, and the tests check it at tilts beyond ±90°.)
+/// seen from above). See the module documentation for the rule.
 #[derive(Debug, Clone)]
 pub struct HeadingTracker {
-    table: [(f64, f64); 12],
-    /// Earth-frame x, y, z of the body x and y axes at the previous sample (R columns 0 and 1).
-    prev: Option<[[f64; 3]; 2]>,
-    /// Index of the heading vector chosen at the previous sample.
+    /// Index 0..5 of the vector chosen at the previous sample.
     chosen: usize,
-    heading_deg: f64,
+    /// Earth-frame (x, y) of that vector at the previous sample; `None` before the first
+    /// sample and after [`HeadingTracker::break_continuity`].
+    prev_xy: Option<(f64, f64)>,
+    /// Whether the absolute starting heading has been set.
+    anchored: bool,
+    /// Accumulated heading, radians (converted on output: one multiply per sample).
+    heading_rad: f64,
 }
 
 impl Default for HeadingTracker {
@@ -44,34 +93,45 @@ impl Default for HeadingTracker {
     }
 }
 
-impl HeadingTracker {
-    pub fn new() -> Self {
+/// Earth-frame components of the body x and y axes (columns 0 and 1 of R).
+#[derive(Debug, Clone, Copy)]
+struct Columns {
+    xx: f64,
+    xy: f64,
+    xz: f64,
+    yx: f64,
+    yy: f64,
+    yz: f64,
+}
+
+impl Columns {
+    #[inline(always)]
+    fn of(q: &Quaternion) -> Self {
+        let Quaternion { w, x, y, z } = *q;
         Self {
-            table: vector_table(),
-            prev: None,
-            chosen: 0,
-            heading_deg: 0.0,
+            xx: 1.0 - 2.0 * (y * y + z * z),
+            xy: 2.0 * (x * y + w * z),
+            xz: 2.0 * (x * z - w * y),
+            yx: 2.0 * (x * y - w * z),
+            yy: 1.0 - 2.0 * (x * x + z * z),
+            yz: 2.0 * (y * z + w * x),
         }
     }
 
-    /// Current unwrapped heading, degrees.
-    pub fn heading_deg(&self) -> f64 {
-        self.heading_deg
+    /// Earth-frame (x, y) of heading vector `n` (0..5).
+    #[inline(always)]
+    fn horizontal(&self, n: usize) -> (f64, f64) {
+        let (c, s) = HALF_TABLE[n];
+        (c * self.xx + s * self.yx, c * self.xy + s * self.yy)
     }
 
-    /// Forget the previous orientation (after a gap) but keep the accumulated heading, so the
-    /// next sample adds no increment.
-    pub fn break_continuity(&mut self) {
-        self.prev = None;
-    }
-
-    /// Index 0..11 of the vector whose earth-frame z is smallest in magnitude.
-    #[inline]
-    fn most_horizontal(&self, cols: &[[f64; 3]; 2]) -> usize {
+    /// Index 0..5 of the vector with the smallest earth-frame |z| (first one on ties).
+    #[inline(always)]
+    fn most_horizontal(&self) -> usize {
         let mut best = 0;
-        let mut best_z = f64::INFINITY;
-        for (n, &(c, s)) in self.table.iter().enumerate() {
-            let z = (c * cols[0][2] + s * cols[1][2]).abs();
+        let mut best_z = self.xz.abs();
+        for (n, &(c, s)) in HALF_TABLE.iter().enumerate().skip(1) {
+            let z = (c * self.xz + s * self.yz).abs();
             if z < best_z {
                 best_z = z;
                 best = n;
@@ -79,50 +139,69 @@ impl HeadingTracker {
         }
         best
     }
+}
 
-    /// Advances to orientation `q` and returns the unwrapped heading in degrees.
+impl HeadingTracker {
+    pub fn new() -> Self {
+        Self {
+            chosen: 0,
+            prev_xy: None,
+            anchored: false,
+            heading_rad: 0.0,
+        }
+    }
+
+    /// Current unwrapped heading, degrees.
+    pub fn heading_deg(&self) -> f64 {
+        self.heading_rad.to_degrees()
+    }
+
+    /// Forget the previous orientation (after a gap) but keep the accumulated heading, so the
+    /// next sample adds no increment (whatever rotation happened inside the gap is not
+    /// guessed).
+    pub fn break_continuity(&mut self) {
+        self.prev_xy = None;
+    }
+
+    /// Index 0..5 of the heading vector chosen at the last sample (for tests and diagnostics).
+    pub fn chosen_vector(&self) -> usize {
+        self.chosen
+    }
+
+    /// Advances to orientation `q` (body → earth) and returns the unwrapped heading, degrees.
     #[inline]
     pub fn update(&mut self, q: &Quaternion) -> f64 {
-        let Quaternion { w, x, y, z } = *q;
-        // Columns 0 and 1 of the rotation matrix: body x and body y in earth coordinates.
-        let cols = [
-            [
-                1.0 - 2.0 * (y * y + z * z),
-                2.0 * (x * y + w * z),
-                2.0 * (x * z - w * y),
-            ],
-            [
-                2.0 * (x * y - w * z),
-                1.0 - 2.0 * (x * x + z * z),
-                2.0 * (y * z + w * x),
-            ],
-        ];
-        if let Some(prev) = self.prev {
-            let (c, s) = self.table[self.chosen];
-            let a = [c * prev[0][0] + s * prev[1][0], c * prev[0][1] + s * prev[1][1]];
-            let b = [c * cols[0][0] + s * cols[1][0], c * cols[0][1] + s * cols[1][1]];
-            // Signed angle from a to b in the earth horizontal plane: positive counter-clockwise.
-            let cross = a[0] * b[1] - a[1] * b[0];
-            let dot = a[0] * b[0] + a[1] * b[1];
-            if cross.is_finite() && dot.is_finite() && (cross != 0.0 || dot != 0.0) {
-                self.heading_deg += cross.atan2(dot).to_degrees();
+        let cols = Columns::of(q);
+        match self.prev_xy {
+            Some((ax, ay)) => {
+                let (bx, by) = cols.horizontal(self.chosen);
+                // Signed angle from a to b in the earth horizontal plane, positive CCW.
+                let d = small_angle(ax * by - ay * bx, ax * bx + ay * by);
+                if d.is_finite() {
+                    self.heading_rad += d;
+                }
             }
-        } else {
-            // First sample: absolute heading of the chosen vector, so MARG output is anchored
-            // to magnetic north (IMU output is relative anyway).
-            let n = self.most_horizontal(&cols);
-            let (c, s) = self.table[n];
-            let hx = c * cols[0][0] + s * cols[1][0];
-            let hy = c * cols[0][1] + s * cols[1][1];
-            if self.heading_deg == 0.0 && (hx != 0.0 || hy != 0.0) {
-                let mut h = hy.atan2(hx) - n as f64 * PHI_RAD;
-                h = (h + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
-                self.heading_deg = h.to_degrees();
+            None if !self.anchored => {
+                // First sample: the absolute heading, so MARG output is anchored to magnetic
+                // north (IMU output is relative anyway). The body offset nφ counts clockwise
+                // when the body's vertical axis points down (the paper's sign rule).
+                let n = cols.most_horizontal();
+                let (hx, hy) = cols.horizontal(n);
+                let up_z = 1.0 - 2.0 * (q.x * q.x + q.y * q.y);
+                let offset = if up_z < 0.0 { -(n as f64) } else { n as f64 } * PHI_RAD;
+                let h = hy.atan2(hx) - offset;
+                if h.is_finite() {
+                    let pi = std::f64::consts::PI;
+                    self.heading_rad = (h + pi).rem_euclid(2.0 * pi) - pi;
+                    self.anchored = true;
+                }
             }
+            None => {}
         }
-        self.chosen = self.most_horizontal(&cols);
-        self.prev = Some(cols);
-        self.heading_deg
+        self.chosen = cols.most_horizontal();
+        let xy = cols.horizontal(self.chosen);
+        self.prev_xy = (xy.0.is_finite() && xy.1.is_finite()).then_some(xy);
+        self.heading_deg()
     }
 }
 
@@ -130,4 +209,39 @@ impl HeadingTracker {
 pub fn heading_series(qs: &[Quaternion]) -> Vec<f64> {
     let mut t = HeadingTracker::new();
     qs.iter().map(|q| t.update(q)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The series branch agrees with `atan2` to rounding over its whole range, on both sides
+    /// of the cut-over, for vectors of any length.
+    #[test]
+    fn small_angle_matches_atan2() {
+        for i in -2000..=2000 {
+            let r = i as f64 * 0.15 / 2000.0;
+            for len in [1e-3, 0.97, 1.0, 3.0] {
+                let (cross, dot) = (r * len, len);
+                let got = small_angle(cross, dot);
+                let want = cross.atan2(dot);
+                assert!(
+                    (got - want).abs() <= 4.0 * f64::EPSILON * want.abs().max(1e-300),
+                    "{r}: {got} vs {want}"
+                );
+            }
+        }
+        // Far from the series range, and behind (dot < 0).
+        for (c, d) in [(1.0, 0.5), (0.3, -1.0), (-0.3, -1.0), (-2.0, 0.1), (0.0, -1.0)] {
+            assert_eq!(small_angle(c, d), f64::atan2(c, d));
+        }
+    }
+
+    #[test]
+    fn half_table_is_cos_sin_of_n_phi() {
+        for (n, &(c, s)) in HALF_TABLE.iter().enumerate() {
+            let a = n as f64 * PHI_RAD;
+            assert!((c - a.cos()).abs() < 1e-15 && (s - a.sin()).abs() < 1e-15, "{n}");
+        }
+    }
 }

@@ -140,6 +140,13 @@ pub fn quaternion_from_matrix(m: [[f64; 3]; 3]) -> Quaternion {
     q.normalized()
 }
 
+/// Length of the start-up window whose mean accelerometer (and magnetometer) reading sets the
+/// initial orientation, s (default 1 s, as ALGORITHM.md §3 suggests).
+pub const INIT_WINDOW_S: f64 = 1.0;
+
+fn add(a: Vec3, b: Vec3) -> Vec3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
 fn dot(a: Vec3, b: Vec3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
@@ -192,6 +199,37 @@ impl OrientationFilter {
             None
         };
         self.filter.q = initial_orientation(acc_mean, mag);
+    }
+
+    /// Starts from the mean accelerometer (and, for MARG/MAG, magnetometer) reading of the
+    /// samples in the first [`INIT_WINDOW_S`] of `head` (body frame, i.e. mounting and
+    /// calibration already applied). With β = 0.03 the filter would need tens of seconds to
+    /// converge from identity and would misread the first turns (ALGORITHM.md §3); the mean
+    /// over a second of walking is close to gravity because step accelerations average out.
+    /// Samples with non-finite values are ignored. Returns `false` (filter left at its current
+    /// orientation) when the window holds no usable accelerometer sample.
+    pub fn initialise_from_samples(&mut self, head: &[Sample]) -> bool {
+        let Some(first) = head.first() else {
+            return false;
+        };
+        let end_s = first.t_s + INIT_WINDOW_S;
+        let (mut acc, mut n_acc) = ([0.0; 3], 0usize);
+        let (mut mag, mut n_mag) = ([0.0; 3], 0usize);
+        for s in head.iter().take_while(|s| s.t_s < end_s) {
+            if s.acc_g.iter().all(|v| v.is_finite()) {
+                acc = add(acc, s.acc_g);
+                n_acc += 1;
+            }
+            if let Some(m) = s.mag_ut.filter(|m| m.iter().all(|v| v.is_finite())) {
+                mag = add(mag, m);
+                n_mag += 1;
+            }
+        }
+        if n_acc == 0 || unit(acc).is_none() {
+            return false;
+        }
+        self.initialise(acc, (n_mag > 0).then_some(mag));
+        true
     }
 
     /// One update; returns the new orientation.

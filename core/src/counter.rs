@@ -1,5 +1,22 @@
 //! The eight turn counters (ALGORITHM.md §5): 90/180/270/360° × left/right on the unwrapped
 //! heading, each a threshold with a hysteresis window.
+//!
+//! One counter (direction `d` = +1 left, −1 right; threshold `T`, hysteresis `H`) keeps an
+//! origin θ₀ and a peak P:
+//!
+//! ```text
+//! a = d · (θ − θ₀)                  angle turned in this counter's direction since θ₀
+//! if a < 0:       θ₀ = θ; P = 0     the origin follows the heading while it moves the other way
+//! P = max(P, a)
+//! if a ≥ T:       emit; θ₀ = θ; P = 0
+//! elif P − a ≥ H: θ₀ = θ; P = 0     reversed through the hysteresis window: the turn is void
+//! ```
+//!
+//! Consequences (tested below and in `core/tests/counter_props.rs`): a 360° left turn emits
+//! four 90° events, two 180°, one 270° and one 360° (at up to 10° per sample: each event
+//! restarts its counter where the threshold was crossed, so overshoot accumulates); sway within
+//! ±10° emits nothing; a right corner followed by a left one cut short to 80–89° counts one of
+//! each. A sample whose heading is NaN changes no state.
 
 use serde::{Deserialize, Serialize};
 
@@ -53,6 +70,12 @@ pub struct CounterParams {
 /// The four levels of the paper.
 pub const LEVELS_DEG: [u32; 4] = [90, 180, 270, 360];
 
+/// Default threshold margin below the level, degrees: `T = L − 10°`.
+pub const DEFAULT_THRESHOLD_MARGIN_DEG: f64 = 10.0;
+
+/// Default hysteresis as a fraction of the level: `H = 2L/9` = 20, 40, 60, 80°.
+pub const DEFAULT_HYSTERESIS_FRACTION: f64 = 2.0 / 9.0;
+
 impl Default for CounterParams {
     fn default() -> Self {
         Self {
@@ -60,11 +83,35 @@ impl Default for CounterParams {
                 .iter()
                 .map(|&l| LevelParams {
                     level_deg: l,
-                    threshold_deg: l as f64 - 10.0,
-                    hysteresis_deg: l as f64 * 2.0 / 9.0,
+                    threshold_deg: l as f64 - DEFAULT_THRESHOLD_MARGIN_DEG,
+                    hysteresis_deg: l as f64 * DEFAULT_HYSTERESIS_FRACTION,
                 })
                 .collect(),
         }
+    }
+}
+
+impl CounterParams {
+    /// Checks that every threshold and hysteresis is finite and positive and that levels are
+    /// not repeated; the error names the offending level and field.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.levels.is_empty() {
+            return Err("counter parameters: no levels".into());
+        }
+        for (i, l) in self.levels.iter().enumerate() {
+            for (name, v) in [("threshold_deg", l.threshold_deg), ("hysteresis_deg", l.hysteresis_deg)] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(format!(
+                        "counter level {}°: {name} = {v} (must be a finite number > 0)",
+                        l.level_deg
+                    ));
+                }
+            }
+            if self.levels[..i].iter().any(|o| o.level_deg == l.level_deg) {
+                return Err(format!("counter level {}° given twice", l.level_deg));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -84,48 +131,42 @@ pub struct TurnEvent {
 /// One of the eight counters.
 #[derive(Debug, Clone, Copy)]
 struct Counter {
-    level: LevelParams,
-    direction: Direction,
+    /// +1 left, −1 right.
+    sign: f64,
+    threshold_deg: f64,
+    hysteresis_deg: f64,
     origin_deg: f64,
     origin_t_s: f64,
     peak_deg: f64,
+    level_deg: u32,
+    direction: Direction,
 }
 
 impl Counter {
-    #[inline]
-    fn reset_at(&mut self, t_s: f64, theta: f64) {
-        self.origin_deg = theta;
-        self.origin_t_s = t_s;
-        self.peak_deg = 0.0;
-    }
-
-    #[inline]
+    /// One step of the rule in the module documentation. The three restart conditions are
+    /// folded into one (a < 0 restarts with P = 0 whatever the other tests say, so the order
+    /// does not matter) to keep the common path free of unpredictable branches.
+    #[inline(always)]
     fn push(&mut self, t_s: f64, theta: f64) -> Option<TurnEvent> {
-        let d = self.direction.sign();
-        let a = d * (theta - self.origin_deg);
-        if a < 0.0 {
-            self.reset_at(t_s, theta);
-            return None;
-        }
-        if a > self.peak_deg {
-            self.peak_deg = a;
-        }
-        if a >= self.level.threshold_deg {
-            let ev = TurnEvent {
-                level_deg: self.level.level_deg,
-                direction: self.direction,
-                start_s: self.origin_t_s,
-                end_s: t_s,
-                angle_deg: theta - self.origin_deg,
-            };
-            self.reset_at(t_s, theta);
-            Some(ev)
+        let a = self.sign * (theta - self.origin_deg);
+        let peak = self.peak_deg.max(a);
+        let emit = a >= self.threshold_deg;
+        let event = emit.then(|| TurnEvent {
+            level_deg: self.level_deg,
+            direction: self.direction,
+            start_s: self.origin_t_s,
+            end_s: t_s,
+            angle_deg: theta - self.origin_deg,
+        });
+        let restart = emit | (a < 0.0) | (peak - a >= self.hysteresis_deg);
+        if restart {
+            self.origin_deg = theta;
+            self.origin_t_s = t_s;
+            self.peak_deg = 0.0;
         } else {
-            if self.peak_deg - a >= self.level.hysteresis_deg {
-                self.reset_at(t_s, theta);
-            }
-            None
+            self.peak_deg = peak;
         }
+        event
     }
 }
 
@@ -137,16 +178,21 @@ pub struct TurnCounters {
 }
 
 impl TurnCounters {
+    /// Counters for every level in `params` (left and right each). Call
+    /// [`CounterParams::validate`] first on parameters that come from users.
     pub fn new(params: &CounterParams) -> Self {
         let mut counters = Vec::with_capacity(params.levels.len() * 2);
         for level in &params.levels {
             for direction in [Direction::Left, Direction::Right] {
                 counters.push(Counter {
-                    level: *level,
-                    direction,
+                    sign: direction.sign(),
+                    threshold_deg: level.threshold_deg,
+                    hysteresis_deg: level.hysteresis_deg,
                     origin_deg: 0.0,
                     origin_t_s: 0.0,
                     peak_deg: 0.0,
+                    level_deg: level.level_deg,
+                    direction,
                 });
             }
         }
@@ -163,12 +209,17 @@ impl TurnCounters {
     }
 
     /// Feeds one heading sample; events completed at this sample are appended to `out`
-    /// in level order (90 before 180 …), left before right.
+    /// in level order (as given in the parameters), left before right.
     #[inline]
     pub fn push(&mut self, t_s: f64, heading_deg: f64, out: &mut Vec<TurnEvent>) {
         if !self.started {
+            if heading_deg.is_nan() {
+                return;
+            }
             for c in &mut self.counters {
-                c.reset_at(t_s, heading_deg);
+                c.origin_deg = heading_deg;
+                c.origin_t_s = t_s;
+                c.peak_deg = 0.0;
             }
             self.started = true;
             return;
@@ -189,4 +240,223 @@ pub fn count_turns(t_s: &[f64], heading_deg: &[f64], params: &CounterParams) -> 
         counters.push(t, h, &mut out);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A heading series at 50 Hz through the given waypoints (degrees), moving at most
+    /// `step_deg` per sample, holding each waypoint for `hold` samples.
+    fn path(waypoints: &[f64], step_deg: f64, hold: usize) -> (Vec<f64>, Vec<f64>) {
+        let mut h = vec![waypoints[0]];
+        for w in waypoints.windows(2) {
+            let n = ((w[1] - w[0]).abs() / step_deg).ceil().max(1.0) as usize;
+            h.extend((1..=n).map(|i| w[0] + (w[1] - w[0]) * i as f64 / n as f64));
+            h.extend(std::iter::repeat_n(w[1], hold));
+        }
+        let t = (0..h.len()).map(|i| i as f64 * 0.02).collect();
+        (t, h)
+    }
+
+    fn counts(events: &[TurnEvent]) -> Vec<(u32, Direction, usize)> {
+        let mut v = Vec::new();
+        for l in LEVELS_DEG {
+            for d in [Direction::Left, Direction::Right] {
+                let n = events.iter().filter(|e| e.level_deg == l && e.direction == d).count();
+                if n > 0 {
+                    v.push((l, d, n));
+                }
+            }
+        }
+        v
+    }
+
+    use Direction::{Left, Right};
+
+    #[test]
+    fn full_left_turn_counts_4_2_1_1() {
+        let (t, h) = path(&[0.0, 360.0], 2.0, 10);
+        let ev = count_turns(&t, &h, &CounterParams::default());
+        assert_eq!(
+            counts(&ev),
+            vec![(90, Left, 4), (180, Left, 2), (270, Left, 1), (360, Left, 1)]
+        );
+        // Events carry their level's angle at least, start before end, signed positive.
+        for e in &ev {
+            assert!(e.angle_deg >= e.level_deg as f64 - 10.0 && e.start_s < e.end_s, "{e:?}");
+        }
+        // The 90° events tile the turn: each starts where the previous ended.
+        let q: Vec<_> = ev.iter().filter(|e| e.level_deg == 90).collect();
+        for w in q.windows(2) {
+            assert_eq!(w[1].start_s, w[0].end_s);
+        }
+    }
+
+    /// The speed limit of the 4/2/1/1 rule: at 25° per sample (1250°/s at 50 Hz) the 90°
+    /// counter restarts at 100°, 200°, 300° and so sees only three quarter turns in 360°.
+    #[test]
+    fn overshoot_beyond_ten_degrees_per_sample_can_lose_a_quarter_turn() {
+        let (t, h) = path(&[0.0, 360.0], 25.0, 0);
+        let ev = count_turns(&t, &h, &CounterParams::default());
+        assert_eq!(counts(&ev)[0], (90, Left, 3));
+    }
+
+    #[test]
+    fn full_right_turn_counts_4_2_1_1() {
+        let (t, h) = path(&[30.0, -330.0], 3.0, 0);
+        let ev = count_turns(&t, &h, &CounterParams::default());
+        assert_eq!(
+            counts(&ev),
+            vec![(90, Right, 4), (180, Right, 2), (270, Right, 1), (360, Right, 1)]
+        );
+        assert!(ev.iter().all(|e| e.angle_deg < 0.0));
+    }
+
+    #[test]
+    fn sway_of_ten_degrees_counts_nothing() {
+        // Straight gait with ±10° trunk sway at stride frequency (1 Hz) for a minute.
+        let t: Vec<f64> = (0..3000).map(|i| i as f64 * 0.02).collect();
+        let h: Vec<f64> = t
+            .iter()
+            .map(|&t| 45.0 + 10.0 * (2.0 * std::f64::consts::PI * t).sin())
+            .collect();
+        assert!(count_turns(&t, &h, &CounterParams::default()).is_empty());
+    }
+
+    #[test]
+    fn right_corner_then_short_left_corner_counts_one_each() {
+        for short in [80.0, 82.5, 85.0, 89.0] {
+            let (t, h) = path(&[0.0, -90.0, -90.0 + short], 1.5, 25);
+            let ev = count_turns(&t, &h, &CounterParams::default());
+            assert_eq!(
+                counts(&ev),
+                vec![(90, Left, 1), (90, Right, 1)],
+                "left corner of {short}°"
+            );
+            assert_eq!(ev[0].direction, Right, "right first");
+        }
+    }
+
+    #[test]
+    fn a_turn_short_of_the_threshold_is_not_counted() {
+        let (t, h) = path(&[0.0, 79.0, 0.0], 1.0, 10);
+        assert!(count_turns(&t, &h, &CounterParams::default()).is_empty());
+    }
+
+    /// Reversing through the hysteresis window voids a turn in progress: 70° left, back 25°
+    /// (> 20°), then 60° left again reaches 105° from the start but only 60° since the void.
+    #[test]
+    fn hysteresis_voids_a_turn_in_progress() {
+        let (t, h) = path(&[0.0, 70.0, 45.0, 105.0], 1.0, 5);
+        assert!(
+            count_turns(&t, &h, &CounterParams::default())
+                .iter()
+                .all(|e| e.level_deg != 90)
+        );
+        // Back only 15° (< 20°): the turn survives and completes.
+        let (t, h) = path(&[0.0, 70.0, 55.0, 105.0], 1.0, 5);
+        let ev = count_turns(&t, &h, &CounterParams::default());
+        assert_eq!(counts(&ev), vec![(90, Left, 1)]);
+        assert_eq!(ev[0].start_s, 0.0);
+    }
+
+    #[test]
+    fn reset_forgets_turns_in_progress() {
+        let (t, h) = path(&[0.0, 70.0, 100.0], 1.0, 0);
+        let split = h.iter().position(|&x| x >= 70.0).unwrap();
+        let mut c = TurnCounters::new(&CounterParams::default());
+        let mut out = Vec::new();
+        for i in 0..split {
+            c.push(t[i], h[i], &mut out);
+        }
+        c.reset();
+        for i in split..h.len() {
+            c.push(t[i], h[i], &mut out);
+        }
+        assert!(out.is_empty(), "{out:?}");
+        // Without the reset the turn is counted.
+        assert_eq!(
+            counts(&count_turns(&t, &h, &CounterParams::default())),
+            vec![(90, Left, 1)]
+        );
+    }
+
+    #[test]
+    fn nan_headings_change_nothing() {
+        let (t, h) = path(&[0.0, 100.0, -100.0], 2.0, 3);
+        let clean = count_turns(&t, &h, &CounterParams::default());
+        let mut dirty = h.clone();
+        dirty.insert(0, f64::NAN);
+        for i in (5..dirty.len()).step_by(7) {
+            dirty[i] = f64::NAN;
+        }
+        // NaN samples are dropped from the clean run's point of view: compare on the samples
+        // that survive.
+        let t2: Vec<f64> = (0..dirty.len()).map(|i| i as f64).collect();
+        let kept: Vec<(f64, f64)> = t2
+            .iter()
+            .copied()
+            .zip(dirty.iter().copied())
+            .filter(|p| !p.1.is_nan())
+            .collect();
+        let (kt, kh): (Vec<f64>, Vec<f64>) = kept.into_iter().unzip();
+        let a = count_turns(&t2, &dirty, &CounterParams::default());
+        let b = count_turns(&kt, &kh, &CounterParams::default());
+        assert_eq!(a, b);
+        assert!(!clean.is_empty() && a.iter().all(|e| e.angle_deg.is_finite()));
+    }
+
+    #[test]
+    fn thresholds_and_hystereses_are_parameters() {
+        let params = CounterParams {
+            levels: vec![LevelParams {
+                level_deg: 45,
+                threshold_deg: 40.0,
+                hysteresis_deg: 5.0,
+            }],
+        };
+        assert!(params.validate().is_ok());
+        let (t, h) = path(&[0.0, 90.0], 1.0, 0);
+        let ev = count_turns(&t, &h, &params);
+        assert_eq!(ev.len(), 2);
+        assert!(ev.iter().all(|e| e.level_deg == 45 && e.direction == Left));
+        // A 6° reversal exceeds H = 5°: the turn in progress is void, the rest is too short.
+        let (t, h) = path(&[0.0, 30.0, 24.0, 50.0], 1.0, 0);
+        assert!(
+            count_turns(&t, &h, &params).is_empty(),
+            "6° reversal voids the 45° turn"
+        );
+    }
+
+    #[test]
+    fn defaults_are_the_papers_and_validation_names_the_field() {
+        let p = CounterParams::default();
+        let got: Vec<_> = p
+            .levels
+            .iter()
+            .map(|l| (l.level_deg, l.threshold_deg, l.hysteresis_deg))
+            .collect();
+        assert_eq!(
+            got,
+            vec![
+                (90, 80.0, 20.0),
+                (180, 170.0, 40.0),
+                (270, 260.0, 60.0),
+                (360, 350.0, 80.0)
+            ]
+        );
+        assert!(p.validate().is_ok());
+        let mut bad = p.clone();
+        bad.levels[2].hysteresis_deg = f64::NAN;
+        let e = bad.validate().unwrap_err();
+        assert!(e.contains("270") && e.contains("hysteresis_deg"), "{e}");
+        let mut bad = p.clone();
+        bad.levels[0].threshold_deg = 0.0;
+        assert!(bad.validate().unwrap_err().contains("threshold_deg"));
+        let mut bad = p;
+        bad.levels[3].level_deg = 90;
+        assert!(bad.validate().unwrap_err().contains("twice"));
+        assert!(CounterParams { levels: vec![] }.validate().is_err());
+    }
 }

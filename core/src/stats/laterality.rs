@@ -293,3 +293,231 @@ fn indices_at(participants: &[ParticipantSummary], level_deg: u32) -> Vec<f64> {
         .filter_map(|p| p.laterality_index_at(level_deg))
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stats::PValueMethod;
+    use crate::stats::testdata::assert_rel;
+
+    fn recording(id: &str, walking_s: f64, levels: &[(u32, u64, u64)]) -> RecordingCounts {
+        RecordingCounts {
+            recording: id.to_string(),
+            walking_s,
+            levels: levels
+                .iter()
+                .map(|&(l, left, right)| (l, LeftRight { left, right }))
+                .collect(),
+        }
+    }
+
+    /// A participant whose pooled 90° counts are (left, right) and who has no other turns.
+    fn participant(left: u64, right: u64) -> ParticipantSummary {
+        participant_summary(&[recording("r", 3600.0, &[(90, left, right)])]).unwrap()
+    }
+
+    #[test]
+    fn pools_recordings_per_level_and_direction() {
+        let recs = [
+            recording("a", 1800.0, &[(90, 10, 5), (180, 2, 2), (360, 0, 1)]),
+            recording("b", 5400.0, &[(90, 20, 15), (180, 1, 0)]),
+        ];
+        let s = participant_summary(&recs).unwrap();
+        assert_eq!((s.recordings, s.walking_s, s.walking_hours), (2, 7200.0, 2.0));
+        let levels: Vec<u32> = s.levels.iter().map(|l| l.level_deg).collect();
+        assert_eq!(levels, LEVELS_DEG);
+        let l90 = &s.levels[0];
+        assert_eq!((l90.left, l90.right), (30, 20));
+        assert_eq!(l90.laterality_index, Some(-0.2));
+        // stats.binomtest(20, 50).pvalue -> 0.20263875106454066
+        assert_rel(l90.binomial_p.unwrap(), 0.20263875106454066, 1e-10, "binomial 20/50");
+        assert_eq!((l90.left_per_hour, l90.right_per_hour), (Some(15.0), Some(10.0)));
+        let l180 = &s.levels[1];
+        assert_eq!((l180.left, l180.right, l180.laterality_index), (3, 2, Some(-0.2)));
+        // No 270° turn anywhere: counts 0, no LI, no p, but rates of 0 per hour.
+        let l270 = &s.levels[2];
+        assert_eq!((l270.left, l270.right), (0, 0));
+        assert_eq!((l270.laterality_index, l270.binomial_p), (None, None));
+        assert_eq!(l270.left_per_hour, Some(0.0));
+        assert_eq!(s.levels[3].laterality_index, Some(1.0));
+    }
+
+    #[test]
+    fn no_recordings_or_no_walking_gives_no_statistics() {
+        let s = participant_summary(&[]).unwrap();
+        assert_eq!((s.recordings, s.walking_s, s.levels.len()), (0, 0.0, 4));
+        assert!(
+            s.levels
+                .iter()
+                .all(|l| l.laterality_index.is_none() && l.left_per_hour.is_none())
+        );
+        // Turns but zero walking time: LI defined, rates not.
+        let s = participant_summary(&[recording("x", 0.0, &[(90, 1, 3)])]).unwrap();
+        assert_eq!(s.levels[0].laterality_index, Some(0.5));
+        assert_eq!(s.levels[0].right_per_hour, None);
+    }
+
+    #[test]
+    fn extra_levels_are_reported_in_order() {
+        let s = participant_summary(&[recording("x", 60.0, &[(45, 1, 0), (720, 0, 2)])]).unwrap();
+        let levels: Vec<u32> = s.levels.iter().map(|l| l.level_deg).collect();
+        assert_eq!(levels, [45, 90, 180, 270, 360, 720]);
+        let c = cohort_summary(&[s]).unwrap();
+        assert_eq!(c.levels.len(), 6);
+        assert_eq!(c.levels[5].mean_li, Some(1.0));
+    }
+
+    #[test]
+    fn refuses_bad_walking_time_naming_the_recording() {
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            let err = participant_summary(&[recording("ok", 1.0, &[]), recording("rec-7", bad, &[])]).unwrap_err();
+            assert!(
+                matches!(&err, StatsError::InvalidWalkingTime { recording, .. } if recording == "rec-7"),
+                "{err}"
+            );
+            assert!(err.to_string().contains("rec-7"), "{err}");
+        }
+    }
+
+    /// Pooled (left, right) 90° counts of two cohorts; the expected values are SciPy's on the
+    /// LIs `(r − l)/(r + l)` (`cohort_case()` in scripts/stats_reference.py).
+    const COHORT_A: [(u64, u64); 8] = [
+        (30, 20),
+        (25, 25),
+        (40, 22),
+        (12, 10),
+        (18, 30),
+        (50, 35),
+        (9, 4),
+        (22, 21),
+    ];
+    const COHORT_B: [(u64, u64); 7] = [(20, 30), (15, 25), (33, 31), (10, 18), (27, 26), (11, 19), (8, 16)];
+
+    fn cohort(counts: &[(u64, u64)]) -> Vec<ParticipantSummary> {
+        counts.iter().map(|&(l, r)| participant(l, r)).collect()
+    }
+
+    #[test]
+    fn cohort_summary_matches_scipy() {
+        let mut a = cohort(&COHORT_A);
+        a.push(participant(0, 0)); // no 90° turn: left out, counted
+        let s = cohort_summary(&a).unwrap();
+        assert_eq!(s.participants, 9);
+        let l = &s.levels[0];
+        assert_eq!((l.level_deg, l.n, l.n_without_turns), (90, 8, 1));
+        // np.mean(li) -> -0.11444668229480243;
+        // stats.ttest_1samp(li, 0).confidence_interval() -> (-0.2786011410933522, 0.049707776503747386)
+        assert_rel(l.mean_li.unwrap(), -0.11444668229480243, 1e-14, "mean");
+        let ci = l.mean_li_ci.unwrap();
+        assert!((ci.lower - -0.2786011410933522).abs() < 1e-13, "{ci:?}");
+        assert!((ci.upper - 0.049707776503747386).abs() < 1e-13, "{ci:?}");
+        // np.median(li) -> -0.13368983957219252;
+        // stats.quantile_test(li, p=0.5).confidence_interval() -> (-0.38461538461538464, 0.25)
+        assert_eq!(l.median_li, Some(-0.13368983957219252));
+        let m = l.median_li_ci.unwrap();
+        assert_eq!((m.lower, m.upper), (-0.38461538461538464, 0.25));
+        // np.mean(li < 0) -> 0.75
+        assert_eq!(l.share_left_biased, Some(0.75));
+        // stats.wilcoxon(li) -> statistic 5.0, pvalue 0.15625 (one LI is 0: permutation test)
+        let w = l.wilcoxon.as_ref().unwrap();
+        assert_eq!(
+            (w.statistic, w.p_value, w.method),
+            (5.0, 0.15625, PValueMethod::ExactConditional)
+        );
+        // Other levels: nobody turned, so nothing is computed.
+        assert!(
+            s.levels[1..]
+                .iter()
+                .all(|l| l.n == 0 && l.mean_li.is_none() && l.wilcoxon.is_none())
+        );
+
+        // Cohort B: stats.wilcoxon(li_b) -> 3.0, 0.078125; np.median(li_b) -> 0.25
+        let b = cohort_summary(&cohort(&COHORT_B)).unwrap();
+        let l = &b.levels[0];
+        assert_eq!(l.median_li, Some(0.25));
+        let w = l.wilcoxon.as_ref().unwrap();
+        assert_eq!((w.statistic, w.p_value, w.method), (3.0, 0.078125, PValueMethod::Exact));
+    }
+
+    #[test]
+    fn cohort_comparison_matches_scipy() {
+        let (a, b) = (cohort(&COHORT_A), cohort(&COHORT_B));
+        let c = compare_cohorts(&a, &b).unwrap();
+        assert_eq!((c.participants_a, c.participants_b), (8, 7));
+        let l = &c.levels[0];
+        assert_eq!((l.n_a, l.n_b), (8, 7));
+        assert_eq!((l.median_li_a, l.median_li_b), (Some(-0.13368983957219252), Some(0.25)));
+        // stats.mannwhitneyu(li_a, li_b) -> statistic 6.5, pvalue 0.014997038636807363 (ties)
+        let m = l.mann_whitney.as_ref().unwrap();
+        assert_eq!(m.u_x, 6.5);
+        assert_rel(m.p_value, 0.014997038636807363, 1e-12, "rank-sum");
+        assert_eq!(m.method, PValueMethod::Asymptotic);
+        // A level where one cohort has nobody: no test.
+        assert!(c.levels[1].mann_whitney.is_none());
+        // Against an empty cohort: every level untested.
+        let e = compare_cohorts(&a, &[]).unwrap();
+        assert!(e.levels.iter().all(|l| l.mann_whitney.is_none() && l.n_b == 0));
+    }
+
+    #[test]
+    fn empty_cohort_summary() {
+        let s = cohort_summary(&[]).unwrap();
+        assert_eq!((s.participants, s.levels.len()), (0, 4));
+        assert!(s.levels.iter().all(|l| l.n == 0 && l.share_left_biased.is_none()));
+    }
+
+    #[test]
+    fn hand_built_non_finite_li_is_refused() {
+        let mut p = participant(1, 2);
+        p.levels[0].laterality_index = Some(f64::NAN);
+        assert!(matches!(cohort_summary(&[p]), Err(StatsError::NotFinite { .. })));
+    }
+
+    #[test]
+    fn from_report_takes_counts_and_segment_time() {
+        use crate::report::{GyroBiasSummary, HeadingSeries, InputSummary, LevelCounts, MethodSummary, Segment};
+        let seg = |start_s, end_s| Segment {
+            start_s,
+            end_s,
+            steps: None,
+        };
+        let mut report = AnalysisReport {
+            input: InputSummary::default(),
+            method: MethodSummary {
+                name: "imu".into(),
+                beta: 0.1,
+                calibration: None,
+                mounting: "x,y,z".into(),
+                mounting_source: "test".into(),
+                algorithm_version: "test".into(),
+                gyro_bias: GyroBiasSummary {
+                    mode: "off".into(),
+                    initial_dps: [0.0; 3],
+                    rest_periods: 0,
+                },
+                counter: Default::default(),
+                max_gap_s: 1.0,
+                method_reason: None,
+            },
+            segments: vec![seg(10.0, 70.0), seg(100.0, 130.0)],
+            turns: vec![],
+            counts: [(
+                "90".to_string(),
+                LevelCounts {
+                    left: 4,
+                    right: 6,
+                    laterality_index: Some(0.2),
+                },
+            )]
+            .into_iter()
+            .collect(),
+            heading: HeadingSeries::default(),
+        };
+        let r = RecordingCounts::from_report("rec-1", &report).unwrap();
+        assert_eq!(r.walking_s, 90.0);
+        assert_eq!(r.levels[&90], LeftRight { left: 4, right: 6 });
+        report.counts.insert("ninety".into(), LevelCounts::default());
+        let err = RecordingCounts::from_report("rec-1", &report).unwrap_err();
+        assert!(err.to_string().contains("\"ninety\""), "{err}");
+    }
+}

@@ -105,6 +105,85 @@ fn u_counts(m: usize, n: usize) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::stats::testdata::{assert_rel, li_like, signed_hundredths};
+
+    fn check(x: &[f64], y: &[f64], u_x: f64, p_value: f64, method: PValueMethod, what: &str) {
+        let r = mann_whitney_u(x, y).unwrap();
+        assert_eq!(r.u_x, u_x, "{what}: U");
+        assert_eq!(r.u_x + r.u_y, (x.len() * y.len()) as f64, "{what}: U sum");
+        assert_rel(r.p_value, p_value, 1e-12, what);
+        assert_eq!(r.method, method, "{what}: method");
+        // Swapping the samples swaps the U's and keeps p.
+        let s = mann_whitney_u(y, x).unwrap();
+        assert_eq!((s.u_x, s.u_y), (r.u_y, r.u_x), "{what}: swapped");
+        assert_rel(s.p_value, r.p_value, 1e-14, what);
+    }
+
+    // Expected values: `scipy.stats.mannwhitneyu(x, y)` (SciPy 1.17.1, all defaults), printed
+    // as `statistic`, `pvalue` by `python3 scripts/stats_reference.py`.
+
+    #[test]
+    fn exact_without_ties_matches_scipy() {
+        use PValueMethod::Exact;
+        // stats.mannwhitneyu([0.2], [0.4]) -> 0.0, 1.0
+        check(&[0.2], &[0.4], 0.0, 1.0, Exact, "1 vs 1");
+        // SciPy's docstring example:
+        // stats.mannwhitneyu([19, 22, 16, 29, 24], [20, 11, 17, 12]) -> 17.0, 0.1111111111111111
+        check(
+            &[19., 22., 16., 29., 24.],
+            &[20., 11., 17., 12.],
+            17.0,
+            0.1111111111111111,
+            Exact,
+            "5 vs 4",
+        );
+        // Complete separation (one-sided data):
+        // stats.mannwhitneyu([0.5, 0.6, 0.7], [-0.1, -0.2, -0.3, -0.4, 0.0, 0.1, 0.2, 0.3])
+        //   -> 24.0, 0.012121212121212121
+        let below = [-0.1, -0.2, -0.3, -0.4, 0.0, 0.1, 0.2, 0.3];
+        check(&[0.5, 0.6, 0.7], &below, 24.0, 0.012121212121212121, Exact, "3 vs 8");
+        // x = signed_hundredths(16): stats.mannwhitneyu(x[:8], x[8:]) -> 16.0, 0.10489510489510488
+        let x = signed_hundredths(16);
+        check(&x[..8], &x[8..], 16.0, 0.10489510489510488, Exact, "8 vs 8");
+        // x = signed_hundredths(108); a = x[::13][:8];
+        // b = [v for i, v in enumerate(x) if i % 13 != 0 or i >= 104]
+        // stats.mannwhitneyu(a, b) -> 345.0, 0.5295347958075594
+        let x = signed_hundredths(108);
+        let a: Vec<f64> = x.iter().step_by(13).take(8).copied().collect();
+        let b: Vec<f64> = (0..108).filter(|i| i % 13 != 0 || *i >= 104).map(|i| x[i]).collect();
+        assert_eq!((a.len(), b.len()), (8, 100));
+        check(&a, &b, 345.0, 0.5295347958075594, Exact, "8 vs 100");
+    }
+
+    #[test]
+    fn asymptotic_matches_scipy() {
+        use PValueMethod::Asymptotic;
+        // Both > 8: x = signed_hundredths(18); stats.mannwhitneyu(x[:9], x[9:])
+        //   -> 18.0, 0.052058768750600205
+        let x = signed_hundredths(18);
+        check(&x[..9], &x[9..], 18.0, 0.052058768750600205, Asymptotic, "9 vs 9");
+        // Ties in small samples:
+        // stats.mannwhitneyu([0.1, 0.2, 0.2, 0.4, 0.5, 0.5], [0.0, 0.2, -0.1, 0.3, 0.1])
+        //   -> 24.5, 0.09570475117488142
+        let (a, b) = ([0.1, 0.2, 0.2, 0.4, 0.5, 0.5], [0.0, 0.2, -0.1, 0.3, 0.1]);
+        check(&a, &b, 24.5, 0.09570475117488142, Asymptotic, "6 vs 5 ties");
+        // stats.mannwhitneyu(li_like(20, 13, 7), li_like(25, 5, 11)) -> 236.5, 0.7663247049796091
+        let (a, b) = (li_like(20, 13, 7), li_like(25, 5, 11));
+        check(&a, &b, 236.5, 0.7663247049796091, Asymptotic, "20 vs 25 LI-like");
+        // All equal: stats.mannwhitneyu([0.2], [0.2]) -> 0.5, 1.0;
+        // stats.mannwhitneyu([0.25] * 10, [0.25] * 10) -> 50.0, 1.0
+        check(&[0.2], &[0.2], 0.5, 1.0, Asymptotic, "1 vs 1 equal");
+        check(&[0.25; 10], &[0.25; 10], 50.0, 1.0, Asymptotic, "10 vs 10 equal");
+    }
+
+    #[test]
+    fn refuses_empty_and_non_finite() {
+        assert!(matches!(mann_whitney_u(&[], &[1.0]), Err(StatsError::TooFew { .. })));
+        assert!(matches!(mann_whitney_u(&[1.0], &[]), Err(StatsError::TooFew { .. })));
+        let err = mann_whitney_u(&[0.1], &[0.2, 0.3, f64::NAN]).unwrap_err();
+        assert!(matches!(err, StatsError::NotFinite { index: 2, .. }), "{err}");
+        assert!(err.to_string().contains("second sample"), "{err}");
+    }
 
     #[test]
     fn u_counts_small_case_by_hand() {

@@ -14,9 +14,10 @@
 //!
 //! Crates: `statrs` (0.19, without its nalgebra/rand features) supplies the Student t quantile
 //! and the binomial CDF (regularised incomplete beta), which are easy to get subtly wrong by
-//! hand; the normal tail comes from `libm::erfc` (see [`normal_sf`] for why not statrs'). Its `stats_tests::mannwhitneyu` is *not* used: its exact p-value
-//! enumerates all C(n1+n2, n1) rank subsets (hours for 8 vs 100 participants, which SciPy's
-//! 'auto' still answers exactly), so [`mann_whitney`] counts the null distribution by recursion.
+//! hand; the normal tail comes from `libm::erfc` (musl's, ≲ 1 ulp), because statrs' erfc is off by
+//! ~4·10⁻¹¹ relative. statrs' `stats_tests::mannwhitneyu` is *not* used: its exact p-value
+//! enumerates all C(n1+n2, n1) rank subsets (≈ 4·10¹¹ for 8 vs 100 participants, a case SciPy's
+//! 'auto' answers exactly), so [`mann_whitney`] counts the null distribution by recursion.
 //! statrs has no Wilcoxon signed-rank test and no binomial test; those are written here.
 
 pub mod binomial;

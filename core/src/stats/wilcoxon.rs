@@ -104,8 +104,8 @@ pub fn wilcoxon_signed_rank(x: &[f64]) -> Result<WilcoxonResult, StatsError> {
     Ok(result)
 }
 
-/// Two-sided p-value of `observed` = Σ of the ranks given a + sign, when every rank's sign is
-/// + or − with probability ½ independently: `min(1, 2·min(P(S ≤ obs), P(S ≥ obs)))`.
+/// Two-sided p-value of `observed` = Σ of the ranks given a plus sign, when each rank's sign is
+/// plus or minus with probability ½ independently: `min(1, 2·min(P(S ≤ obs), P(S ≥ obs)))`.
 /// Counts subset sums by dynamic programming (≤ 50 ranks, so counts ≤ 2⁵⁰ are exact in f64).
 fn sign_flip_p_two_sided(doubled_ranks: &[u64], observed: u64) -> f64 {
     let total: u64 = doubled_ranks.iter().sum();

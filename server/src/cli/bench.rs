@@ -1,9 +1,238 @@
-//! `rotometer bench` (being written).
+//! `rotometer bench`: throughput per stage and end to end, and peak memory, on a generated
+//! 24-hour, 50 Hz, 10-channel recording (≈ 310 MB of canonical CSV).
+//!
+//! A bench subcommand rather than criterion: the figures of interest (whole-day wall time and
+//! the peak resident memory of a real `analyze` process) need a separate process and a file of
+//! realistic size; criterion's per-iteration sampling suits the micro-benchmarks in
+//! `core/benches/` instead.
+
+use super::input::open_recording;
+use anyhow::Context;
+use rotometer_core::calibration::CalibrationProfile;
+use rotometer_core::counter::{CounterParams, TurnCounters};
+use rotometer_core::heading::HeadingTracker;
+use rotometer_core::mounting::detect_vertical;
+use rotometer_core::orientation::{Method, OrientationFilter, dps_to_rad};
+use rotometer_core::sample::Sample;
+use rotometer_core::source::SampleSource;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// Arguments of `rotometer bench`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The day-long recording to use; generated with `rotometer simulate --preset day24h` when missing.
+    #[arg(long, default_value = "target/bench/day24h-50hz.csv")]
+    pub file: PathBuf,
+    /// Samples used for the in-memory per-stage figures.
+    #[arg(long, default_value_t = 2_000_000)]
+    pub stage_samples: usize,
+    /// Print the figures as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Internal: run one analysis of FILE in this process and print its time and peak memory.
+    #[arg(long, hide = true)]
+    pub child: Option<String>,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("'rotometer bench' is not implemented yet")
+#[derive(Debug, Serialize)]
+struct Figures {
+    file: String,
+    file_mb: f64,
+    samples: u64,
+    parse_mb_per_s: f64,
+    parse_msamples_per_s: f64,
+    stages_msamples_per_s: Vec<(String, f64)>,
+    analyze_single_thread: ChildFigures,
+    analyze_threaded_reader: ChildFigures,
+}
+
+#[derive(Debug, Serialize, serde::Deserialize)]
+struct ChildFigures {
+    elapsed_s: f64,
+    peak_rss_mb: f64,
+    turns: usize,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(mode) = &args.child {
+        return child(mode, &args.file);
+    }
+    ensure_file(&args.file)?;
+    let file_mb = std::fs::metadata(&args.file)?.len() as f64 / 1e6;
+
+    // Parse only.
+    let t = Instant::now();
+    let mut src = open_recording(&args.file)?;
+    let mut buf = Vec::with_capacity(8192);
+    let mut samples = 0u64;
+    loop {
+        buf.clear();
+        let n = src.read_block(&mut buf, 8192)?;
+        if n == 0 {
+            break;
+        }
+        samples += n as u64;
+    }
+    let parse_s = t.elapsed().as_secs_f64();
+
+    // In-memory stages on the first samples.
+    let mut src = open_recording(&args.file)?;
+    let mut mem: Vec<Sample> = Vec::with_capacity(args.stage_samples);
+    while mem.len() < args.stage_samples && src.read_block(&mut mem, 8192)? > 0 {}
+    mem.truncate(args.stage_samples);
+    let stages = stage_figures(&mem);
+
+    let single = run_child("single", &args.file)?;
+    let threaded = run_child("threaded", &args.file)?;
+    let f = Figures {
+        file: args.file.display().to_string(),
+        file_mb,
+        samples,
+        parse_mb_per_s: file_mb / parse_s,
+        parse_msamples_per_s: samples as f64 / parse_s / 1e6,
+        stages_msamples_per_s: stages,
+        analyze_single_thread: single,
+        analyze_threaded_reader: threaded,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&f)?);
+    } else {
+        println!("recording: {} ({:.0} MB, {} samples)", f.file, f.file_mb, f.samples);
+        println!("parse canonical CSV: {:.0} MB/s = {:.1} M samples/s", f.parse_mb_per_s, f.parse_msamples_per_s);
+        for (name, v) in &f.stages_msamples_per_s {
+            println!("{name:<38} {v:>7.1} M samples/s");
+        }
+        for (name, c) in [("analyze, reader on the same thread", &f.analyze_single_thread), ("analyze, reader on a second thread", &f.analyze_threaded_reader)] {
+            println!("{name:<38} {:>7.3} s, peak RSS {:.1} MB, {} turn events", c.elapsed_s, c.peak_rss_mb, c.turns);
+        }
+    }
+    Ok(())
+}
+
+/// Generates the day with the simulator (a separate process: its memory is not counted).
+fn ensure_file(path: &Path) -> anyhow::Result<()> {
+    if path.exists() {
+        return Ok(());
+    }
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    eprintln!("generating {} (24 h at 50 Hz, once)…", path.display());
+    let exe = std::env::current_exe()?;
+    let tmp = path.with_extension("csv.partial");
+    let status = std::process::Command::new(exe)
+        .args(["simulate", "--preset", "day24h", "--rate-hz", "50", "--out"])
+        .arg(&tmp)
+        .status()
+        .context("running rotometer simulate")?;
+    anyhow::ensure!(status.success(), "rotometer simulate failed");
+    std::fs::rename(&tmp, path)?;
+    Ok(())
+}
+
+fn time_per_sample(n: usize, f: impl FnOnce()) -> f64 {
+    let t = Instant::now();
+    f();
+    n as f64 / t.elapsed().as_secs_f64() / 1e6
+}
+
+fn stage_figures(mem: &[Sample]) -> Vec<(String, f64)> {
+    let n = mem.len();
+    let mut out = Vec::new();
+    let mut profile = CalibrationProfile::identity();
+    profile.gyroscope.k = [[1.01, 0.002, 0.0], [0.0, 0.99, 0.0], [0.0, 0.0, 1.005]];
+    profile.gyroscope.b = [0.4, -0.2, 0.1];
+    let applier = profile.applier().expect("identity-like profile");
+    let mut calibrated = Vec::with_capacity(n);
+    out.push((
+        "calibrate (K⁻¹(s − b), 3 sensors)".into(),
+        time_per_sample(n, || calibrated.extend(mem.iter().map(|s| applier.apply(s)))),
+    ));
+    let mounting = detect_vertical(mem.first().map(|s| s.acc_g).unwrap_or([0.0, 0.0, 1.0]));
+    let body: Vec<Sample> = calibrated.iter().map(|s| mounting.apply(s)).collect();
+    let dt = |i: usize| if i == 0 { 0.02 } else { body[i].t_s - body[i - 1].t_s };
+    let mut quats = Vec::with_capacity(n);
+    for method in [Method::Imu, Method::Marg] {
+        let mut f = OrientationFilter::new(method, 0.03);
+        f.initialise(body[0].acc_g, body[0].mag_ut);
+        quats.clear();
+        let v = time_per_sample(n, || {
+            for (i, s) in body.iter().enumerate() {
+                quats.push(f.update(s, dps_to_rad(s.gyr_dps), dt(i)));
+            }
+        });
+        out.push((format!("filter {method}"), v));
+    }
+    let mut heading = Vec::with_capacity(n);
+    out.push((
+        "heading (12 vectors)".into(),
+        time_per_sample(n, || {
+            let mut h = HeadingTracker::new();
+            heading.extend(quats.iter().map(|q| h.update(q)));
+        }),
+    ));
+    let mut events = Vec::new();
+    out.push((
+        "counters (8)".into(),
+        time_per_sample(n, || {
+            let mut c = TurnCounters::new(&CounterParams::default());
+            for (s, &h) in body.iter().zip(&heading) {
+                c.push(s.t_s, h, &mut events);
+            }
+        }),
+    ));
+    for method in [Method::Imu, Method::Marg] {
+        let mut events = Vec::new();
+        let v = time_per_sample(n, || {
+            let mut f = OrientationFilter::new(method, 0.03);
+            f.initialise(body[0].acc_g, body[0].mag_ut);
+            let mut h = HeadingTracker::new();
+            let mut c = TurnCounters::new(&CounterParams::default());
+            for (i, s) in body.iter().enumerate() {
+                let q = f.update(s, dps_to_rad(s.gyr_dps), dt(i));
+                c.push(s.t_s, h.update(&q), &mut events);
+            }
+        });
+        out.push((format!("fusion {method} + heading + counters"), v));
+    }
+    out
+}
+
+fn run_child(mode: &str, file: &Path) -> anyhow::Result<ChildFigures> {
+    let exe = std::env::current_exe()?;
+    let out = std::process::Command::new(exe).args(["bench", "--child", mode, "--file"]).arg(file).output()?;
+    anyhow::ensure!(out.status.success(), "bench child failed: {}", String::from_utf8_lossy(&out.stderr));
+    Ok(serde_json::from_slice(&out.stdout)?)
+}
+
+/// One whole analysis, as `rotometer analyze` runs it, then its peak resident memory.
+fn child(mode: &str, file: &Path) -> anyhow::Result<()> {
+    let t = Instant::now();
+    let src = open_recording(file)?;
+    let config = rotometer_core::AnalysisConfig::default();
+    let report = if mode == "threaded" {
+        let mut s = rotometer_core::source_thread::ThreadedSource::spawn(src);
+        rotometer_core::analyze(&mut s, &config, &mut rotometer_core::pipeline::NoObserver)?
+    } else {
+        let mut s = src;
+        rotometer_core::analyze(&mut s, &config, &mut rotometer_core::pipeline::NoObserver)?
+    };
+    let json = serde_json::to_vec(&report)?;
+    let elapsed_s = t.elapsed().as_secs_f64();
+    std::hint::black_box(json);
+    let f = ChildFigures { elapsed_s, peak_rss_mb: peak_rss_kb()? as f64 / 1024.0, turns: report.turns.len() };
+    println!("{}", serde_json::to_string(&f)?);
+    Ok(())
+}
+
+/// Peak resident set size of this process (VmHWM), kB.
+fn peak_rss_kb() -> anyhow::Result<u64> {
+    let status = std::fs::read_to_string("/proc/self/status")?;
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .context("VmHWM not found in /proc/self/status")
 }

@@ -48,12 +48,18 @@ pub struct CalibrationProfile {
     /// When the calibration session was recorded (ISO-8601), where known.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub calibrated_at: Option<String>,
+    /// When the profile was computed (ISO-8601 UTC), where known. Added in the calibration
+    /// issue; optional, so older profiles still read.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub created_at: Option<String>,
     pub accelerometer: LinearCalibration,
     /// Gyroscope K and b, b in °/s.
     pub gyroscope: LinearCalibration,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub magnetometer: Option<MagnetometerCalibration>,
-    /// The quality report of the session that produced the profile (calibration issue).
+    /// The quality report of the session that produced the profile
+    /// ([`QualityReport`](super::quality::QualityReport) as JSON; kept untyped so that a profile
+    /// written by a newer tool with extra report fields still reads — see [`Self::quality_report`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quality: Option<serde_json::Value>,
     /// Version of the tool that wrote the profile.
@@ -81,6 +87,7 @@ impl CalibrationProfile {
             schema_version: PROFILE_SCHEMA_VERSION,
             device_id: None,
             calibrated_at: None,
+            created_at: None,
             accelerometer: LinearCalibration::default(),
             gyroscope: LinearCalibration::default(),
             magnetometer: None,
@@ -97,6 +104,21 @@ impl CalibrationProfile {
         }
         p.applier()?;
         Ok(p)
+    }
+
+    /// The typed quality report, when the profile has one this build understands.
+    pub fn quality_report(&self) -> Option<super::quality::QualityReport> {
+        self.quality
+            .as_ref()
+            .and_then(|q| serde_json::from_value(q.clone()).ok())
+    }
+
+    /// Whether the session that produced this profile passed its checks (`None` without a
+    /// readable quality report, e.g. a hand-written profile).
+    pub fn session_passed(&self) -> Option<bool> {
+        self.quality
+            .as_ref()
+            .and_then(|q| q.get("verdict")?.get("passed")?.as_bool())
     }
 
     /// True when the profile carries a magnetometer calibration that passed its checks.

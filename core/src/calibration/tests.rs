@@ -1,0 +1,312 @@
+//! End-to-end calibration tests on simulated sessions: parameters recovered within the issue's
+//! tolerances, and every deliberately broken session rejected with the right reason.
+
+use super::blocks::{Axis, BlockKind, BlockList, BlockSpec, Face, RotationDirection};
+use super::quality::ReasonCode;
+use super::session::{CalibrationOptions, calibrate};
+use super::sim_session::{SessionConfig, Step, protocol, simulate_session};
+
+fn codes(r: &super::QualityReport) -> Vec<ReasonCode> {
+    r.verdict.reasons.iter().map(|r| r.code).collect()
+}
+
+#[test]
+fn good_sessions_recover_the_true_parameters() {
+    for seed in 1..=4 {
+        let sim = simulate_session(&SessionConfig {
+            seed,
+            ..SessionConfig::default()
+        });
+        let cal = calibrate(&sim.samples, &sim.meta, None, &CalibrationOptions::default()).unwrap();
+        let rep = &cal.report;
+        assert!(rep.verdict.passed, "seed {seed}:\n{}", rep.summary());
+        assert!(rep.verdict.magnetometer_passed, "seed {seed}:\n{}", rep.summary());
+        assert!(rep.verdict.reasons.iter().all(|r| !r.fatal));
+        let (p, t) = (&cal.profile, &sim.truth);
+        for i in 0..3 {
+            let gs = p.gyroscope.k[i][i] / t.gyroscope.k[i][i] - 1.0;
+            assert!(gs.abs() < 0.001, "seed {seed} gyro scale axis {i}: {:.4} %", gs * 100.0);
+            let gb = p.gyroscope.b[i] - t.gyroscope.b[i];
+            assert!(gb.abs() < 0.02, "seed {seed} gyro bias axis {i}: {gb} °/s");
+            let ab = p.accelerometer.b[i] - t.accelerometer.b[i];
+            assert!(ab.abs() < 0.002, "seed {seed} accel bias axis {i}: {} mg", ab * 1000.0);
+            let as_ = p.accelerometer.k[i][i] / t.accelerometer.k[i][i] - 1.0;
+            assert!(
+                as_.abs() < 0.002,
+                "seed {seed} accel scale axis {i}: {:.4} %",
+                as_ * 100.0
+            );
+            let mb = p.magnetometer.unwrap().b_ut[i] - t.magnetometer.unwrap().b_ut[i];
+            assert!(mb.abs() < 1.0, "seed {seed} mag hard iron axis {i}: {mb} µT");
+        }
+        assert!(p.magnetometer_passed());
+        assert_eq!(p.session_passed(), Some(true));
+        assert_eq!(p.device_id.as_deref(), Some("SIM-CUBE-1"));
+        // The report is in the profile and reads back typed.
+        let back = p.quality_report().unwrap();
+        assert_eq!(back.gyroscope.rotation_blocks_used, 6);
+        assert_eq!(back.blocks.iter().filter(|b| b.kind == BlockKind::Rotation).count(), 6);
+    }
+}
+
+#[test]
+fn a_missing_face_fails_with_missing_face() {
+    let mut steps = protocol(10.0);
+    steps.retain(|s| *s != Step::Place(Face::new(Axis::Y, false)));
+    let sim = simulate_session(&SessionConfig {
+        steps,
+        ..SessionConfig::default()
+    });
+    let cal = calibrate(&sim.samples, &sim.meta, None, &CalibrationOptions::default()).unwrap();
+    assert!(!cal.passed());
+    let r: Vec<_> = cal
+        .report
+        .verdict
+        .reasons
+        .iter()
+        .filter(|r| r.code == ReasonCode::MissingFace)
+        .collect();
+    assert_eq!(r.len(), 1, "{}", cal.report.summary());
+    assert!(r[0].fatal && r[0].message.contains("-y up"), "{}", r[0].message);
+}
+
+#[test]
+fn nine_turns_instead_of_ten_fails_with_turn_count() {
+    let mut steps = protocol(10.0);
+    // The second rotation block (−z) gets nine turns.
+    let idx = steps
+        .iter()
+        .position(|s| {
+            matches!(
+                s,
+                Step::Rotate {
+                    direction: RotationDirection::Negative,
+                    ..
+                }
+            )
+        })
+        .unwrap();
+    steps[idx] = Step::Rotate {
+        direction: RotationDirection::Negative,
+        turns: 9.0,
+    };
+    let sim = simulate_session(&SessionConfig {
+        steps,
+        seed: 7,
+        ..SessionConfig::default()
+    });
+    let cal = calibrate(&sim.samples, &sim.meta, None, &CalibrationOptions::default()).unwrap();
+    assert!(!cal.passed());
+    let r: Vec<_> = cal
+        .report
+        .verdict
+        .reasons
+        .iter()
+        .filter(|r| r.code == ReasonCode::TurnCount)
+        .collect();
+    assert_eq!(r.len(), 1, "{}", cal.report.summary());
+    assert!(
+        r[0].message.contains("-z") && r[0].message.contains("9.0"),
+        "{}",
+        r[0].message
+    );
+    // The block is left out, so −z has no usable block.
+    assert!(codes(&cal.report).contains(&ReasonCode::MissingRotation));
+    // Nothing else is blamed.
+    assert!(
+        codes(&cal.report)
+            .iter()
+            .all(|c| matches!(c, ReasonCode::TurnCount | ReasonCode::MissingRotation)),
+        "{}",
+        cal.report.summary()
+    );
+}
+
+#[test]
+fn no_free_rotation_marks_the_magnetometer_not_passed() {
+    let mut steps = protocol(10.0);
+    steps.retain(|s| !matches!(s, Step::FreeRotation { .. }));
+    let sim = simulate_session(&SessionConfig {
+        steps,
+        seed: 3,
+        ..SessionConfig::default()
+    });
+    let cal = calibrate(&sim.samples, &sim.meta, None, &CalibrationOptions::default()).unwrap();
+    assert_eq!(
+        codes(&cal.report),
+        vec![ReasonCode::NoFreeRotation],
+        "{}",
+        cal.report.summary()
+    );
+    // Accelerometer and gyroscope still stand; the magnetometer is not calibrated.
+    assert!(cal.passed());
+    assert!(!cal.report.verdict.magnetometer_passed);
+    assert!(cal.profile.magnetometer.is_none() && !cal.profile.magnetometer_passed());
+    // Where the study needs MARG, the same session fails.
+    let strict = CalibrationOptions {
+        require_magnetometer: true,
+        ..CalibrationOptions::default()
+    };
+    let cal = calibrate(&sim.samples, &sim.meta, None, &strict).unwrap();
+    assert!(!cal.passed());
+    assert!(cal.report.verdict.reasons[0].fatal);
+}
+
+#[test]
+fn an_explicit_block_list_gives_the_same_profile_as_detection() {
+    let sim = simulate_session(&SessionConfig {
+        seed: 5,
+        ..SessionConfig::default()
+    });
+    let opts = CalibrationOptions::default();
+    let detected = calibrate(&sim.samples, &sim.meta, None, &opts).unwrap();
+    // The block list a user would write from the protocol: the performed parts, rests shrunk
+    // by 0.3 s at each end; rotations from rest to rest.
+    let mut specs = Vec::new();
+    let mut rotations = [
+        (Axis::Z, RotationDirection::Positive),
+        (Axis::Z, RotationDirection::Negative),
+        (Axis::X, RotationDirection::Positive),
+        (Axis::X, RotationDirection::Negative),
+        (Axis::Y, RotationDirection::Positive),
+        (Axis::Y, RotationDirection::Negative),
+    ]
+    .into_iter();
+    for &(kind, t0, t1) in &sim.parts {
+        match kind {
+            BlockKind::Static => specs.push(BlockSpec {
+                start_s: t0 + 0.3,
+                end_s: t1 - 0.3,
+                kind,
+                up: None,
+                axis: None,
+                direction: None,
+                turns: None,
+            }),
+            BlockKind::Rotation => {
+                let (axis, dir) = rotations.next().unwrap();
+                specs.push(BlockSpec {
+                    start_s: t0,
+                    end_s: t1,
+                    kind,
+                    up: None,
+                    axis: Some(axis),
+                    direction: Some(dir),
+                    turns: Some(10),
+                })
+            }
+            BlockKind::FreeRotation => specs.push(BlockSpec {
+                start_s: t0,
+                end_s: t1,
+                kind,
+                up: None,
+                axis: None,
+                direction: None,
+                turns: None,
+            }),
+            BlockKind::Transition => {}
+        }
+    }
+    let json = serde_json::to_string(&BlockList { blocks: specs }).unwrap();
+    let blocks = BlockList::from_json(&json, "blocks.json")
+        .unwrap()
+        .resolve(&sim.samples, "blocks.json")
+        .unwrap();
+    let explicit = calibrate(&sim.samples, &sim.meta, Some(blocks), &opts).unwrap();
+    assert!(explicit.passed(), "{}", explicit.report.summary());
+    let (a, b) = (&detected.profile, &explicit.profile);
+    for i in 0..3 {
+        assert!((a.gyroscope.k[i][i] - b.gyroscope.k[i][i]).abs() < 2e-4);
+        assert!((a.gyroscope.b[i] - b.gyroscope.b[i]).abs() < 0.01);
+        assert!((a.accelerometer.b[i] - b.accelerometer.b[i]).abs() < 0.001);
+    }
+    // A block declared about the wrong axis is caught.
+    let mut wrong = BlockList::from_json(&json, "b.json").unwrap();
+    let k = wrong.blocks.iter().position(|b| b.kind == BlockKind::Rotation).unwrap();
+    wrong.blocks[k].axis = Some(Axis::X);
+    let blocks = wrong.resolve(&sim.samples, "b.json").unwrap();
+    let cal = calibrate(&sim.samples, &sim.meta, Some(blocks), &opts).unwrap();
+    assert!(!cal.passed());
+    assert!(
+        codes(&cal.report).contains(&ReasonCode::BlockMismatch),
+        "{}",
+        cal.report.summary()
+    );
+}
+
+#[test]
+fn soft_iron_is_fitted_on_request_and_flagged_otherwise() {
+    let mut cfg = SessionConfig {
+        seed: 11,
+        ..SessionConfig::default()
+    };
+    cfg.errors.mag_s = [[1.18, 0.06, 0.0], [0.06, 0.88, 0.03], [0.0, 0.03, 0.97]];
+    let sim = simulate_session(&cfg);
+    let plain = calibrate(&sim.samples, &sim.meta, None, &CalibrationOptions::default()).unwrap();
+    assert!(
+        codes(&plain.report).contains(&ReasonCode::MagFitResidual),
+        "{}",
+        plain.report.summary()
+    );
+    assert!(!plain.report.verdict.magnetometer_passed);
+    let soft = calibrate(
+        &sim.samples,
+        &sim.meta,
+        None,
+        &CalibrationOptions {
+            soft_iron: true,
+            ..CalibrationOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(soft.report.verdict.magnetometer_passed, "{}", soft.report.summary());
+    let m = soft.profile.magnetometer.unwrap();
+    for i in 0..3 {
+        assert!((m.b_ut[i] - cfg.errors.mag_b_ut[i]).abs() < 1.0, "{:?}", m.b_ut);
+    }
+    assert!(m.soft_iron.is_some());
+    let q = soft.report.magnetometer.as_ref().unwrap();
+    assert_eq!(q.applied, "ellipsoid");
+    assert!(q.sphere.is_some() && q.ellipsoid.is_some());
+}
+
+#[test]
+fn a_device_without_magnetometer_needs_no_free_rotation() {
+    let mut steps = protocol(10.0);
+    steps.retain(|s| !matches!(s, Step::FreeRotation { .. }));
+    let sim = simulate_session(&SessionConfig {
+        steps,
+        magnetometer: false,
+        seed: 9,
+        ..SessionConfig::default()
+    });
+    let cal = calibrate(&sim.samples, &sim.meta, None, &CalibrationOptions::default()).unwrap();
+    assert!(
+        cal.passed() && cal.report.verdict.reasons.is_empty(),
+        "{}",
+        cal.report.summary()
+    );
+    assert!(cal.report.magnetometer.is_none());
+}
+
+#[test]
+fn bias_drifting_during_the_session_does_not_spoil_the_scale() {
+    let mut cfg = SessionConfig {
+        seed: 13,
+        ..SessionConfig::default()
+    };
+    // ~0.4 °/s over the ~4.5-minute session.
+    cfg.errors.gyr_b_drift_dps_per_s = [0.0015, -0.0005, 0.0015];
+    let sim = simulate_session(&cfg);
+    let cal = calibrate(&sim.samples, &sim.meta, None, &CalibrationOptions::default()).unwrap();
+    assert!(
+        codes(&cal.report).contains(&ReasonCode::BiasUnstable),
+        "{}",
+        cal.report.summary()
+    );
+    assert!(cal.passed(), "{}", cal.report.summary());
+    for i in 0..3 {
+        let gs = cal.profile.gyroscope.k[i][i] / sim.truth.gyroscope.k[i][i] - 1.0;
+        assert!(gs.abs() < 0.001, "axis {i}: {:.4} %", gs * 100.0);
+    }
+}

@@ -1,9 +1,165 @@
-//! `rotometer calibrate` (being written).
+//! `rotometer calibrate SESSION`: a calibration session (canonical CSV) → a device profile.
+//!
+//! The blocks of the session are detected (or taken from `--blocks`), the accelerometer,
+//! gyroscope and magnetometer are fitted, and every check's findings are printed. A session that
+//! fails a check writes no profile unless `--force` (the profile then carries the failing verdict
+//! in its quality report). See docs/calibration.md.
+
+use anyhow::{Context, bail};
+use rotometer_core::calibration::session::TOOL_VERSION;
+use rotometer_core::calibration::{BlockList, CalibrationOptions, calibrate};
+use rotometer_core::formats::canonical_csv::CanonicalCsvReader;
+use rotometer_core::source::read_all;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `rotometer calibrate`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The raw calibration session, canonical CSV (`t_s,acc_x_g,…,mag_z_ut`).
+    pub session: PathBuf,
+    /// Where to write the profile JSON; standard output when absent.
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// Explicit block list (JSON) instead of detecting the blocks.
+    #[arg(long)]
+    pub blocks: Option<PathBuf>,
+    /// Also fit a soft-iron ellipsoid to the magnetometer and use it when it passes.
+    #[arg(long)]
+    pub soft_iron: bool,
+    /// Write the profile even when the session fails its checks.
+    #[arg(long)]
+    pub force: bool,
+    /// Make magnetometer findings fatal (for studies that need MARG).
+    #[arg(long)]
+    pub require_magnetometer: bool,
+    /// Whole turns per rotation block in your protocol.
+    #[arg(long, default_value_t = 10)]
+    pub turns: u32,
+    /// Device id to store, overriding the one in the file's header.
+    #[arg(long)]
+    pub device_id: Option<String>,
+    /// Also write the quality report (JSON) here — written for failing sessions too.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("'rotometer calibrate' is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let name = args.session.display().to_string();
+    let file = std::fs::File::open(&args.session).with_context(|| format!("{name}: cannot open"))?;
+    let size = file.metadata().map(|m| m.len()).unwrap_or(0);
+    let mut reader = CanonicalCsvReader::new(std::io::BufReader::new(file), &name)?.with_total_bytes(size);
+    let samples = read_all(&mut reader)?;
+    let mut meta = rotometer_core::SampleSource::meta(&reader).clone();
+    for w in rotometer_core::SampleSource::warnings(&reader) {
+        eprintln!("warning: {name}: {}", w.message);
+    }
+    if let Some(id) = &args.device_id {
+        meta.device_id = Some(id.clone());
+    }
+    let blocks = match &args.blocks {
+        None => None,
+        Some(path) => {
+            let bname = path.display().to_string();
+            let text = std::fs::read_to_string(path).with_context(|| format!("{bname}: cannot read"))?;
+            Some(BlockList::from_json(&text, &bname)?.resolve(&samples, &bname)?)
+        }
+    };
+    let opts = CalibrationOptions {
+        soft_iron: args.soft_iron,
+        require_magnetometer: args.require_magnetometer,
+        expected_turns: args.turns,
+        ..CalibrationOptions::default()
+    };
+    if opts.expected_turns == 0 {
+        bail!("--turns must be at least 1");
+    }
+    let mut cal = calibrate(&samples, &meta, blocks, &opts)?;
+    eprint!("{}", cal.report.summary());
+    if meta.device_id.is_none() {
+        eprintln!(
+            "note: the session names no device id (header '# device_id: …' or --device-id); the profile has none"
+        );
+    }
+    if let Some(path) = &args.report {
+        write_atomically(path, &serde_json::to_string_pretty(&cal.report)?)?;
+    }
+    if !cal.passed() && !args.force {
+        let n = cal.report.verdict.reasons.iter().filter(|r| r.fatal).count();
+        bail!("{name}: calibration session failed {n} check(s); no profile written (--force writes it anyway)");
+    }
+    cal.profile.created_at = Some(now_utc_iso8601());
+    cal.profile.tool_version = Some(format!("rotometer {} ({TOOL_VERSION})", env!("CARGO_PKG_VERSION")));
+    let json = serde_json::to_string_pretty(&cal.profile)?;
+    match &args.out {
+        Some(path) => {
+            write_atomically(path, &json)?;
+            eprintln!(
+                "profile written to {}{}",
+                path.display(),
+                if cal.passed() {
+                    ""
+                } else {
+                    " (FORCED: the session failed its checks)"
+                }
+            );
+        }
+        None => {
+            let mut out = std::io::stdout().lock();
+            out.write_all(json.as_bytes())?;
+            out.write_all(b"\n")?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes via a temporary file and a rename, so a profile is never half-written.
+fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
+    let name = path.display().to_string();
+    let tmp = path.with_extension("json.partial");
+    std::fs::write(&tmp, format!("{text}\n")).with_context(|| format!("{name}: cannot write"))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("{name}: cannot write"))?;
+    Ok(())
+}
+
+/// The current time as ISO-8601 UTC (`2026-01-31T12:00:00Z`). Written by hand (H. Hinnant's
+/// public-domain civil-from-days algorithm) rather than adding a date crate for one timestamp.
+fn now_utc_iso8601() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs() as i64)
+        .unwrap_or(0);
+    iso8601_from_unix(secs)
+}
+
+fn iso8601_from_unix(secs: i64) -> String {
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        (rem / 60) % 60,
+        rem % 60
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::iso8601_from_unix;
+
+    #[test]
+    fn unix_seconds_format_as_iso8601_utc() {
+        assert_eq!(iso8601_from_unix(0), "1970-01-01T00:00:00Z");
+        assert_eq!(iso8601_from_unix(951_782_400), "2000-02-29T00:00:00Z");
+        assert_eq!(iso8601_from_unix(946_684_799), "1999-12-31T23:59:59Z");
+        assert_eq!(iso8601_from_unix(1_709_210_096), "2024-02-29T12:34:56Z");
+    }
 }

@@ -175,6 +175,10 @@ mod tests {
         // stats.wilcoxon([0.1, 0.1, -0.2, 0.3, 0.3, 0.3, -0.4, 0.5, 0.6, 0.7, 0.8, -0.9, 1.0])
         //   -> 22.0, 0.10498046875
         check(&N13_TIES, 22.0, 0.10498046875, ExactConditional, "n=13 ties");
+        // LIs from 1:2 and 2:4 turns are the same f64, so they tie:
+        // stats.wilcoxon([1/3, 2/6, 0.5]) -> 0.0, 0.25
+        let li = |l: u64, r: u64| crate::report::laterality_index(l, r).unwrap();
+        check(&[li(1, 2), li(2, 4), 0.5], 0.0, 0.25, ExactConditional, "LI ties");
         // All equal: stats.wilcoxon([0.3] * 7) -> 0.0, 0.015625
         check(&[0.3; 7], 0.0, 0.015625, ExactConditional, "n=7 all equal");
     }

@@ -1,6 +1,6 @@
 //! `rotometer analyze`: count turns in one recording, offline.
 
-use super::input::open_recording;
+use super::input::open_recording_mapped;
 use anyhow::Context;
 use rotometer_core::calibration::CalibrationProfile;
 use rotometer_core::mounting::MountingSpec;
@@ -13,8 +13,11 @@ use std::path::PathBuf;
 /// Arguments of `rotometer analyze`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The recording (canonical CSV).
+    /// The recording: canonical CSV, Axivity CWA, a foreign CSV with --mapping; gzip/zstd too.
     pub file: PathBuf,
+    /// Column mapping (JSON) for a foreign CSV layout (docs/formats.md).
+    #[arg(long)]
+    pub mapping: Option<PathBuf>,
     /// Sensor combination: marg, imu, raw or mag. Default: MARG with a calibration profile whose
     /// magnetometer passed, else IMU.
     #[arg(long)]
@@ -96,7 +99,7 @@ impl<W: Write> Observer for HeadingCsv<W> {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let config = args.config()?;
     // Parsing runs on a second thread, overlapping the sequential filter chain.
-    let mut source = rotometer_core::source_thread::ThreadedSource::spawn(open_recording(&args.file)?);
+    let mut source = rotometer_core::source_thread::ThreadedSource::spawn(open_recording_mapped(&args.file, args.mapping.as_deref())?);
     let report = match &args.heading_out {
         Some(path) => {
             // Written to a temporary name and renamed at the end: never a half-written file.

@@ -1,16 +1,20 @@
 //! Opening recordings for the offline subcommands.
 
 use anyhow::Context;
-use rotometer_core::SampleSource;
-use rotometer_core::formats::CanonicalCsvReader;
+use rotometer_core::formats::{self, BoxedSource, Mapping};
 use std::path::Path;
 
-/// Opens a recording file for streaming. (Canonical CSV for now; the formats work adds CWA,
-/// mapped CSV and compressed input through `rotometer_core::formats`.)
-pub fn open_recording(path: &Path) -> anyhow::Result<Box<dyn SampleSource + Send>> {
-    let file = std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
-    let len = file.metadata().map(|m| m.len()).unwrap_or(0);
-    let name = path.display().to_string();
-    let reader = CanonicalCsvReader::new(std::io::BufReader::with_capacity(0, file), &name)?.with_total_bytes(len);
-    Ok(Box::new(reader))
+/// Opens a recording of any supported format (canonical CSV, CWA, mapped CSV, gzip/zstd),
+/// detected by content.
+pub fn open_recording(path: &Path) -> anyhow::Result<BoxedSource> {
+    open_recording_mapped(path, None)
+}
+
+/// [`open_recording`] with an optional column-mapping file for foreign CSVs.
+pub fn open_recording_mapped(path: &Path, mapping: Option<&Path>) -> anyhow::Result<BoxedSource> {
+    let mapping: Option<Mapping> = match mapping {
+        Some(m) => Some(Mapping::from_path(m).with_context(|| format!("mapping {}", m.display()))?),
+        None => None,
+    };
+    Ok(formats::open_path(path, mapping.as_ref())?)
 }

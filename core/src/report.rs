@@ -84,8 +84,14 @@ pub struct GyroBiasSummary {
     pub mode: String,
     /// The offset removed at the start, °/s (after the profile's bias, if any).
     pub initial_dps: [f64; 3],
-    /// Number of 1-second rest windows the estimate used (start and run time).
+    /// Number of 1-second rest windows the estimate used (start and run time); with mode
+    /// "track", the number of rest-period estimates.
     pub rest_windows: u64,
+    /// Largest run-time offset removed from any sample, °/s (norm, sensor frame). The input is
+    /// calibrated first, so with a profile this is how far the offset moved from the profile's
+    /// bias; 0 with mode "off".
+    #[serde(default)]
+    pub max_drift_dps: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

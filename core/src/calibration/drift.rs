@@ -170,6 +170,11 @@ impl GyroBiasTracker {
         self.p.delay_s
     }
 
+    /// The offset removed until the first estimate, °/s.
+    pub fn initial_dps(&self) -> Vec3 {
+        self.initial
+    }
+
     pub fn summary(&self) -> DriftSummary {
         self.summary
     }

@@ -310,3 +310,73 @@ fn bias_drifting_during_the_session_does_not_spoil_the_scale() {
         assert!(gs.abs() < 0.001, "axis {i}: {:.4} %", gs * 100.0);
     }
 }
+
+/// A 30-minute recording of a sensor lying flat whose z bias ramps 0 → 0.5 °/s, turned back
+/// and forth about z (net zero) for 20 s of every minute: the true heading ends where it began.
+fn drifting_recording() -> crate::source::VecSource {
+    let rate_hz = 50.0;
+    let n = (1800.0 * rate_hz) as usize;
+    let samples = (0..n)
+        .map(|k| {
+            let t = k as f64 / rate_hz;
+            let bias = 0.5 * t / 1800.0;
+            let in_minute = t % 60.0;
+            let w = if in_minute >= 40.0 {
+                60.0 * (2.0 * std::f64::consts::PI * (in_minute - 40.0) / 10.0).sin()
+            } else {
+                0.0
+            };
+            crate::sample::Sample {
+                t_s: t,
+                acc_g: [0.0, 0.0, 1.0],
+                gyr_dps: [0.0, 0.0, w + bias],
+                mag_ut: None,
+            }
+        })
+        .collect();
+    crate::source::VecSource::new(
+        crate::recording::RecordingMeta {
+            source: "drifting".into(),
+            has_gyroscope: true,
+            ..Default::default()
+        },
+        samples,
+    )
+}
+
+#[test]
+fn the_pipeline_tracks_a_drifting_bias_and_reports_the_drift() {
+    use crate::pipeline::{AnalysisConfig, GyroBiasMode, NoObserver, analyze};
+    let run = |mode| {
+        let cfg = AnalysisConfig {
+            method: Some(crate::orientation::Method::Imu),
+            gyro_bias: Some(mode),
+            ..AnalysisConfig::default()
+        };
+        analyze(&mut drifting_recording(), &cfg, &mut NoObserver).unwrap()
+    };
+    let off = run(GyroBiasMode::Off);
+    let track = run(GyroBiasMode::Track);
+    let auto = run(GyroBiasMode::Auto);
+    let end = |r: &crate::report::AnalysisReport| *r.heading.deg.last().unwrap();
+    // Uncorrected, the ramp integrates to 0.25 °/s × 1800 s = 450°.
+    assert!((end(&off).abs() - 450.0).abs() < 10.0, "off: {}", end(&off));
+    assert!(end(&track).abs() < 5.0, "track: {}", end(&track));
+    assert_eq!(track.method.gyro_bias.mode, "track");
+    assert_eq!(track.method.gyro_bias.rest_windows, 30);
+    // The last rest estimate is the ramp at the last rest's middle (1760 s): 0.489 °/s.
+    assert!(
+        (track.method.gyro_bias.max_drift_dps - 0.489).abs() < 0.01,
+        "{:?}",
+        track.method.gyro_bias
+    );
+    // The running mean of mode "auto" follows too, lagging by its memory.
+    assert!(
+        (0.3..0.51).contains(&auto.method.gyro_bias.max_drift_dps),
+        "{:?}",
+        auto.method.gyro_bias
+    );
+    assert_eq!(off.method.gyro_bias.max_drift_dps, 0.0);
+    // Every sample still comes out once, delay or not.
+    assert_eq!(track.input.samples, off.input.samples);
+}

@@ -26,6 +26,10 @@ pub enum GyroBiasMode {
     Auto,
     /// Only the profile's bias (if any) is removed.
     Off,
+    /// Re-estimated at each rest period and interpolated between them
+    /// ([`crate::calibration::GyroBiasTracker`]); heading comes out with the tracker's
+    /// look-ahead delay (120 s), results are the same otherwise.
+    Track,
 }
 
 /// Everything that decides an analysis' result. Stored with every server job.

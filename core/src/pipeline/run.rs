@@ -4,6 +4,7 @@ use super::prefix::{INIT_S, PrefixCollector, mean_of};
 use super::rest::GyroOffset;
 use super::{AnalysisConfig, AnalysisError, GyroBiasMode, Observer};
 use crate::calibration::ProfileApplier;
+use crate::calibration::drift::{GyroBiasTracker, TrackerParams};
 use crate::checks::PlausibilityCheck;
 use crate::counter::{TurnCounters, TurnEvent};
 use crate::heading::HeadingTracker;
@@ -15,6 +16,20 @@ use crate::report::{
 };
 use crate::sample::Sample;
 use crate::source::SampleSource;
+
+/// The tracker's thresholds in the pipeline (mode "track"): its defaults, with the rest
+/// spread widened to 1 °/s because a worn sensor sways (quiet standing 0.3–1.4 °/s per axis
+/// on the shared lower-back sample, see `rest.rs`).
+const TRACKER_PARAMS: TrackerParams = TrackerParams {
+    chunk_s: 0.5,
+    rest_gyro_std_dps: 1.0,
+    rest_acc_std_g: 0.01,
+    rest_max_rate_dps: 5.0,
+    rest_min_s: 4.0,
+    max_rest_piece_s: 60.0,
+    delay_s: 120.0,
+    max_gap_s: 1.0,
+};
 
 /// Samples requested from the reader per call.
 const BLOCK: usize = 8192;
@@ -92,7 +107,7 @@ pub(super) fn run<S: SampleSource + ?Sized>(
         ),
     };
     let initial_offset = match bias_mode {
-        GyroBiasMode::Auto => prefix.gyro_offset(),
+        GyroBiasMode::Auto | GyroBiasMode::Track => prefix.gyro_offset(),
         GyroBiasMode::Off => None,
     };
     let mut proc = Processor::new(config, method, beta, mounting, bias_mode, initial_offset);
@@ -131,6 +146,7 @@ pub(super) fn run<S: SampleSource + ?Sized>(
             observer.progress(p);
         }
     }
+    proc.flush(observer);
     observer.progress(1.0);
 
     checks.unit_issues(&file, meta.has_gyroscope).into_result(&file)?;
@@ -155,6 +171,10 @@ struct Processor {
     heading: HeadingTracker,
     counters: TurnCounters,
     offset: Option<GyroOffset>,
+    /// Mode "track": the interpolating tracker (delays samples by its look-ahead).
+    tracker: Option<GyroBiasTracker>,
+    released: Vec<Sample>,
+    max_drift_dps: f64,
     bias_mode: GyroBiasMode,
     max_gap_s: f64,
     prev_t: Option<f64>,
@@ -190,6 +210,10 @@ impl Processor {
             heading: HeadingTracker::new(),
             counters: TurnCounters::new(&config.counter),
             offset: (bias_mode == GyroBiasMode::Auto).then(|| GyroOffset::new(initial_offset)),
+            tracker: (bias_mode == GyroBiasMode::Track)
+                .then(|| GyroBiasTracker::new(TRACKER_PARAMS, initial_offset.map(|o| o.0).unwrap_or([0.0; 3]))),
+            released: Vec::new(),
+            max_drift_dps: 0.0,
             bias_mode,
             max_gap_s: config.max_gap_s,
             prev_t: None,
@@ -213,13 +237,40 @@ impl Processor {
     /// One calibrated, sensor-frame sample.
     #[inline]
     fn process(&mut self, s: &Sample, observer: &mut dyn Observer) {
+        if let Some(tr) = &mut self.tracker {
+            let mut out = std::mem::take(&mut self.released);
+            tr.push(*s, &mut out);
+            for r in out.drain(..) {
+                self.process_corrected(&r, r.gyr_dps, observer);
+            }
+            self.released = out;
+            return;
+        }
         let mut gyr = s.gyr_dps;
         if let Some(off) = &mut self.offset {
             off.push(s.t_s, s.gyr_dps, s.acc_g);
             for (g, o) in gyr.iter_mut().zip(off.current_dps) {
                 *g -= o;
             }
+            self.max_drift_dps = self.max_drift_dps.max(crate::sample::norm(off.current_dps));
         }
+        self.process_corrected(s, gyr, observer);
+    }
+
+    /// Releases what the tracker still holds (mode "track") at the end of the input.
+    fn flush(&mut self, observer: &mut dyn Observer) {
+        if let Some(tr) = &mut self.tracker {
+            let mut out = Vec::new();
+            tr.finish(&mut out);
+            for r in &out {
+                self.process_corrected(r, r.gyr_dps, observer);
+            }
+        }
+    }
+
+    /// One sample with the run-time offset removed from `gyr` (sensor frame, °/s).
+    #[inline]
+    fn process_corrected(&mut self, s: &Sample, gyr: crate::sample::Vec3, observer: &mut dyn Observer) {
         let body = Sample {
             t_s: s.t_s,
             acc_g: self.mounting.to_body(s.acc_g),
@@ -313,9 +364,13 @@ impl Processor {
                 calibrated_at: p.calibrated_at.clone(),
                 magnetometer_passed: p.magnetometer_passed(),
             });
-        let (initial_dps, rest_periods) = match &self.offset {
-            Some(o) => (o.initial_dps, o.rest_windows()),
-            None => ([0.0; 3], 0),
+        let (initial_dps, rest_periods, max_drift_dps) = match (&self.offset, &self.tracker) {
+            (Some(o), _) => (o.initial_dps, o.rest_windows(), self.max_drift_dps),
+            (None, Some(t)) => {
+                let s = t.summary();
+                (t.initial_dps(), s.estimates, s.max_drift_dps)
+            }
+            (None, None) => ([0.0; 3], 0, 0.0),
         };
         AnalysisReport {
             input,
@@ -330,9 +385,11 @@ impl Processor {
                     mode: match self.bias_mode {
                         GyroBiasMode::Auto => "auto".into(),
                         GyroBiasMode::Off => "off".into(),
+                        GyroBiasMode::Track => "track".into(),
                     },
                     initial_dps,
                     rest_windows: rest_periods,
+                    max_drift_dps,
                 },
                 counter: config.counter.clone(),
                 max_gap_s: self.max_gap_s,

@@ -493,7 +493,8 @@ mod tests {
                 gyro_bias: GyroBiasSummary {
                     mode: "off".into(),
                     initial_dps: [0.0; 3],
-                    rest_periods: 0,
+                    rest_windows: 0,
+                    max_drift_dps: 0.0,
                 },
                 counter: Default::default(),
                 max_gap_s: 1.0,

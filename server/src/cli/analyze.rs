@@ -50,7 +50,8 @@ fn parse_bias(s: &str) -> Result<GyroBiasMode, String> {
     match s {
         "auto" => Ok(GyroBiasMode::Auto),
         "off" => Ok(GyroBiasMode::Off),
-        _ => Err(format!("'{s}': expected auto or off")),
+        "track" => Ok(GyroBiasMode::Track),
+        _ => Err(format!("'{s}': expected auto, off or track")),
     }
 }
 
@@ -150,7 +151,7 @@ pub fn write_table(out: &mut impl Write, r: &AnalysisReport) -> std::io::Result<
     let m = &r.method;
     writeln!(
         out,
-        "method {} (β = {}; {}), mounting {} [{}], gyro offset {} {:?} °/s from {} rest window(s)",
+        "method {} (β = {}; {}), mounting {} [{}], gyro offset {} {:?} °/s from {} rest window(s), max drift {:.3} °/s",
         m.name,
         m.beta,
         m.method_reason.as_deref().unwrap_or(""),
@@ -158,7 +159,8 @@ pub fn write_table(out: &mut impl Write, r: &AnalysisReport) -> std::io::Result<
         m.mounting_source,
         m.gyro_bias.mode,
         m.gyro_bias.initial_dps.map(|v| (v * 1000.0).round() / 1000.0),
-        m.gyro_bias.rest_windows
+        m.gyro_bias.rest_windows,
+        m.gyro_bias.max_drift_dps
     )?;
     for w in &i.warnings {
         writeln!(out, "warning [{}]: {}", w.kind, w.message)?;

@@ -6,9 +6,9 @@
 //! in its quality report). See docs/calibration.md.
 
 use anyhow::{Context, bail};
+use rotometer_core::SampleSource;
 use rotometer_core::calibration::session::TOOL_VERSION;
 use rotometer_core::calibration::{BlockList, CalibrationOptions, calibrate};
-use rotometer_core::formats::canonical_csv::CanonicalCsvReader;
 use rotometer_core::source::read_all;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 /// Arguments of `rotometer calibrate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The raw calibration session, canonical CSV (`t_s,acc_x_g,…,mag_z_ut`).
+    /// The raw calibration session (any readable recording, e.g. canonical CSV).
     pub session: PathBuf,
     /// Where to write the profile JSON; standard output when absent.
     #[arg(long, short)]
@@ -46,12 +46,11 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let name = args.session.display().to_string();
-    let file = std::fs::File::open(&args.session).with_context(|| format!("{name}: cannot open"))?;
-    let size = file.metadata().map(|m| m.len()).unwrap_or(0);
-    let mut reader = CanonicalCsvReader::new(std::io::BufReader::new(file), &name)?.with_total_bytes(size);
+    let mut reader = super::input::open_recording(&args.session)?;
+    // A session is a few minutes: held in memory (the fits need several passes over it).
     let samples = read_all(&mut reader)?;
-    let mut meta = rotometer_core::SampleSource::meta(&reader).clone();
-    for w in rotometer_core::SampleSource::warnings(&reader) {
+    let mut meta = reader.meta().clone();
+    for w in reader.warnings() {
         eprintln!("warning: {name}: {}", w.message);
     }
     if let Some(id) = &args.device_id {

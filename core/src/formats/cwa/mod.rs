@@ -609,9 +609,10 @@ impl<R: Read> CwaReader<R> {
         }
         if reader.pending.is_empty() {
             reader.dec.finish(reader.io.trailing, reader.io.sectors);
-            let mut issues = std::mem::take(&mut reader.dec.rejected);
+            let rejected = std::mem::take(&mut reader.dec.rejected);
             let sectors = reader.io.sectors;
-            issues.push(Issue {
+            // The summary comes first: the per-sector list may be cut at MAX_LISTED_ISSUES.
+            let mut issues = vec![Issue {
                 at: Location {
                     file: name.to_string(),
                     byte_offset: Some(HEADER_LEN as u64),
@@ -625,11 +626,12 @@ impl<R: Read> CwaReader<R> {
                 } else {
                     format!("none of the {sectors} sectors holds readable samples")
                 },
-            });
+            }];
+            issues.extend(rejected.issues.into_iter().take(crate::error::MAX_LISTED_ISSUES - 1));
             return Err(ReadError::Invalid {
                 file: name.to_string(),
-                issues: issues.issues,
-                total: issues.total,
+                issues,
+                total: rejected.total + 1,
             });
         }
         reader.meta = reader.build_meta(name);

@@ -121,3 +121,28 @@ impl Ambulation {
         &self.segments
     }
 }
+
+/// Runs a detector over body-frame samples already in memory and returns the segments
+/// (tests, evaluation, small files; the pipeline streams instead).
+pub fn detect_segments<'a>(
+    samples: impl IntoIterator<Item = &'a crate::sample::Sample>,
+    params: AmbulationParams,
+) -> Result<Vec<WalkingSegment>, ParamError> {
+    let mut det = WalkingDetector::new(params)?;
+    let mut out = Vec::new();
+    for s in samples {
+        det.push(s.t_s, s.acc_g, s.gyr_dps);
+        while let Some(ev) = det.pop_event() {
+            if let SegmentEvent::End(seg) = ev {
+                out.push(seg);
+            }
+        }
+    }
+    det.finish();
+    while let Some(ev) = det.pop_event() {
+        if let SegmentEvent::End(seg) = ev {
+            out.push(seg);
+        }
+    }
+    Ok(out)
+}

@@ -10,6 +10,7 @@ use rotometer_core::ambulation::evaluation::{SampleScores, match_bouts, sample_w
 use rotometer_core::ambulation::{AmbulationParams, detect_segments};
 
 fn main() {
+    ax3_610();
     let params = AmbulationParams::default();
     let zero = SampleScores {
         tp_s: 0.0,
@@ -65,4 +66,23 @@ fn main() {
         pooled_stereo.recall(),
         pooled_stereo.f1()
     );
+}
+
+/// The AX3 walk of 610 steps (converter output; the CWA reader path is the same samples).
+#[allow(dead_code)]
+fn ax3_610() {
+    let (samples, m) = mobilised::load_610_steps_convert_csv();
+    let segs = detect_segments(&samples, AmbulationParams::default()).expect("valid");
+    let steps: u64 = segs.iter().map(|s| s.steps).sum();
+    let walking: f64 = segs.iter().map(|s| s.duration_s()).sum();
+    println!(
+        "AX3 example-610-steps: {} samples, {:.1} s, mounting {}",
+        samples.len(),
+        samples.last().map(|s| s.t_s).unwrap_or(0.0),
+        m.describe()
+    );
+    for s in &segs {
+        println!("  detected  {:7.2} – {:7.2} s  {:3} steps", s.start_s, s.end_s, s.steps);
+    }
+    println!("  walking {walking:.1} s, steps detected {steps} (truth 610)");
 }

@@ -20,6 +20,10 @@ pub struct AnalysisReport {
     /// Keys "90", "180", "270", "360".
     pub counts: BTreeMap<String, LevelCounts>,
     pub heading: HeadingSeries,
+    /// Walking time, wear time, steps, counts per hour of walking and the quality flag;
+    /// absent when the analysis ran with ambulation off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ambulation: Option<crate::ambulation::AmbulationSummary>,
 }
 
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]

@@ -185,9 +185,6 @@ impl AmbulationParams {
         if !(-1.0..=1.0).contains(&self.upright_min_cos) {
             return err("upright_min_cos", self.upright_min_cos, "must be a cosine in −1..=1");
         }
-        if self.max_gap_s <= self.bin_s {
-            return err("max_gap_s", self.max_gap_s, "must be longer than bin_s");
-        }
         Ok(())
     }
 }

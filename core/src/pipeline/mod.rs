@@ -45,6 +45,13 @@ pub struct AnalysisConfig {
     pub heading_rate_hz: f64,
     /// A time step longer than this is a gap (nothing integrated across it), s.
     pub max_gap_s: f64,
+    /// `on` (default): count turns only inside walking segments; `off`: over all data.
+    #[serde(default)]
+    pub ambulation: crate::ambulation::AmbulationMode,
+    /// Walking-detector parameters (used when `ambulation` is on). Its `max_gap_s` is replaced
+    /// by the pipeline's, so both agree on what a gap is.
+    #[serde(default)]
+    pub ambulation_params: crate::ambulation::AmbulationParams,
 }
 
 impl Default for AnalysisConfig {
@@ -58,6 +65,8 @@ impl Default for AnalysisConfig {
             counter: CounterParams::default(),
             heading_rate_hz: 5.0,
             max_gap_s: 0.1,
+            ambulation: crate::ambulation::AmbulationMode::On,
+            ambulation_params: crate::ambulation::AmbulationParams::default(),
         }
     }
 }
@@ -84,6 +93,8 @@ pub enum AnalysisError {
     Profile(#[from] crate::calibration::ProfileError),
     #[error("{file}: {reason}")]
     Unusable { file: String, reason: String },
+    #[error(transparent)]
+    Ambulation(#[from] crate::ambulation::ParamError),
 }
 
 /// Analyses one recording. Memory stays bounded whatever the recording's length.

@@ -3,6 +3,7 @@
 use super::prefix::{INIT_S, PrefixCollector, mean_of};
 use super::rest::GyroOffset;
 use super::{AnalysisConfig, AnalysisError, GyroBiasMode, Observer};
+use crate::ambulation::{Ambulation, AmbulationMode, AmbulationSummary, GatedSample};
 use crate::calibration::ProfileApplier;
 use crate::checks::PlausibilityCheck;
 use crate::counter::{TurnCounters, TurnEvent};
@@ -95,7 +96,7 @@ pub(super) fn run<S: SampleSource + ?Sized>(
         GyroBiasMode::Auto => prefix.gyro_offset(),
         GyroBiasMode::Off => None,
     };
-    let mut proc = Processor::new(config, method, beta, mounting, bias_mode, initial_offset);
+    let mut proc = Processor::new(config, method, beta, mounting, bias_mode, initial_offset)?;
     let t_first = prefix.samples[0].t_s;
     let init: Vec<Sample> = prefix
         .samples
@@ -168,6 +169,8 @@ struct Processor {
     turns: Vec<TurnEvent>,
     heading_out: HeadingSeries,
     heading_period_s: f64,
+    /// Walking detection and the delay line in front of the counters (ambulation on).
+    ambulation: Option<Ambulation>,
 }
 
 impl Processor {
@@ -178,13 +181,21 @@ impl Processor {
         mounting: Mounting,
         bias_mode: GyroBiasMode,
         initial_offset: Option<(crate::sample::Vec3, u64)>,
-    ) -> Self {
+    ) -> Result<Self, AnalysisError> {
         let rate = if config.heading_rate_hz > 0.0 {
             config.heading_rate_hz
         } else {
             1.0
         };
-        Self {
+        let ambulation = match config.ambulation {
+            AmbulationMode::On => Some(Ambulation::new(crate::ambulation::AmbulationParams {
+                max_gap_s: config.max_gap_s,
+                ..config.ambulation_params.clone()
+            })?),
+            AmbulationMode::Off => None,
+        };
+        Ok(Self {
+            ambulation,
             mounting,
             filter: OrientationFilter::new(method, beta),
             heading: HeadingTracker::new(),
@@ -207,7 +218,7 @@ impl Processor {
                 deg: Vec::new(),
             },
             heading_period_s: 1.0 / rate,
-        }
+        })
     }
 
     /// One calibrated, sensor-frame sample.
@@ -249,7 +260,11 @@ impl Processor {
                     self.segment_start = s.t_s;
                     self.filter.initialise(body.acc_g, body.mag_ut);
                     self.heading.break_continuity();
-                    self.counters.reset();
+                    if self.ambulation.is_none() {
+                        // With ambulation on, the detector ends the segment at the gap and
+                        // the gate resets the counters at the next segment start, in order.
+                        self.counters.reset();
+                    }
                     if let Some(off) = &mut self.offset {
                         off.break_continuity();
                     }
@@ -268,7 +283,15 @@ impl Processor {
         while s.t_s >= out.t0_s + out.deg.len() as f64 * self.heading_period_s {
             out.deg.push(h);
         }
-        self.counters.push(s.t_s, h, &mut self.turns);
+        match &mut self.ambulation {
+            None => self.counters.push(s.t_s, h, &mut self.turns),
+            Some(a) => {
+                a.push(s.t_s, body.acc_g, body.gyr_dps, h);
+                while let Some(g) = a.pop() {
+                    count_gated(&mut self.counters, &mut self.turns, g);
+                }
+            }
+        }
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -288,6 +311,34 @@ impl Processor {
             start_s: self.segment_start,
             end_s: last_t,
             steps: None,
+        });
+        let mut ambulation_summary = None;
+        if let Some(mut a) = self.ambulation.take() {
+            a.finish();
+            while let Some(g) = a.pop() {
+                count_gated(&mut self.counters, &mut self.turns, g);
+            }
+            // The walking segments replace the stretches between gaps.
+            self.segments = a
+                .segments()
+                .iter()
+                .map(|w| Segment {
+                    start_s: w.start_s,
+                    end_s: w.end_s,
+                    steps: Some(w.steps),
+                })
+                .collect();
+            ambulation_summary = Some(a);
+        }
+        let counts = count_levels(&self.turns);
+        let ambulation_summary = ambulation_summary.map(|a| {
+            AmbulationSummary::new(
+                a.detector().params(),
+                a.segments(),
+                a.detector().wear(),
+                &counts,
+                a.detector().max_delay_s(),
+            )
         });
         let input = InputSummary {
             source: meta.source.clone(),
@@ -339,9 +390,21 @@ impl Processor {
                 method_reason: Some(method_reason),
             },
             segments: self.segments,
-            counts: count_levels(&self.turns),
+            counts,
             turns: self.turns,
             heading: self.heading_out,
+            ambulation: ambulation_summary,
         }
+    }
+}
+
+/// Feeds one gated heading sample to the counters: reset at a segment start, count only inside.
+#[inline]
+fn count_gated(counters: &mut TurnCounters, turns: &mut Vec<TurnEvent>, g: GatedSample) {
+    if g.segment_start {
+        counters.reset();
+    }
+    if g.inside {
+        counters.push(g.t_s, g.heading_deg, turns);
     }
 }

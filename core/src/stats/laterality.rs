@@ -482,6 +482,7 @@ mod tests {
             steps: None,
         };
         let mut report = AnalysisReport {
+            ambulation: None,
             input: InputSummary::default(),
             method: MethodSummary {
                 name: "imu".into(),

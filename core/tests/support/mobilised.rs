@@ -71,3 +71,44 @@ pub fn load(name: &str) -> Recording {
         stereophoto_bouts: bouts(&v, &["standards", "Stereophoto", "walking_bouts"]),
     }
 }
+
+/// The AX3 walk of 610 steps as converted by OpenMovement's `cwa-convert`
+/// (`time,ax,ay,az`, time as `YYYY-MM-DD hh:mm:ss.fff`), rotated to a body frame whose z is
+/// the mean-gravity axis (placement unknown). Returns the samples and the mounting found.
+pub fn load_610_steps_convert_csv() -> (Vec<Sample>, Mounting) {
+    let path = data_dir().join("axivity/example-610-steps.cwa-convert.csv");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut raw = Vec::new();
+    let mut t_first = None;
+    let mut day_offset = 0.0;
+    let mut prev = f64::NEG_INFINITY;
+    for (i, line) in text.lines().enumerate() {
+        let mut it = line.split(',');
+        let ts = it.next().unwrap_or("");
+        let clock = ts.split(' ').nth(1).unwrap_or_else(|| panic!("{}:{}: bad time", path.display(), i + 1));
+        let hms: Vec<f64> = clock.split(':').map(|x| x.parse().unwrap()).collect();
+        let mut t = hms[0] * 3600.0 + hms[1] * 60.0 + hms[2] + day_offset;
+        if t < prev - 43_200.0 {
+            day_offset += 86_400.0;
+            t += 86_400.0;
+        }
+        prev = t;
+        let t0 = *t_first.get_or_insert(t);
+        let a: Vec<f64> = it.map(|x| x.parse().unwrap()).collect();
+        raw.push(Sample {
+            t_s: t - t0,
+            acc_g: [a[0], a[1], a[2]],
+            gyr_dps: [0.0; 3],
+            mag_ut: None,
+        });
+    }
+    let n = raw.len() as f64;
+    let mut mean = [0.0; 3];
+    for s in &raw {
+        for k in 0..3 {
+            mean[k] += s.acc_g[k] / n;
+        }
+    }
+    let m = rotometer_core::mounting::detect_vertical(mean);
+    (raw.iter().map(|s| m.apply(s)).collect(), m)
+}

@@ -44,6 +44,10 @@ pub struct Args {
     /// Largest time step integrated, s; a longer one is a gap.
     #[arg(long, default_value_t = 0.1)]
     pub max_gap_s: f64,
+    /// `on`: count turns only inside detected walking segments (docs/ambulation.md); `off`:
+    /// count over all data.
+    #[arg(long, default_value = "on")]
+    pub ambulation: rotometer_core::ambulation::AmbulationMode,
 }
 
 fn parse_bias(s: &str) -> Result<GyroBiasMode, String> {
@@ -72,6 +76,7 @@ impl Args {
             gyro_bias: self.gyro_bias,
             heading_rate_hz: self.heading_rate_hz,
             max_gap_s: self.max_gap_s,
+            ambulation: self.ambulation,
             ..AnalysisConfig::default()
         })
     }

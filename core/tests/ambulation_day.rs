@@ -58,8 +58,15 @@ fn only_walking_turns_are_counted() {
     let (on, truth) = report(AmbulationMode::On);
     let amb = on.ambulation.as_ref().expect("ambulation summary present");
     let walking: f64 = expected_segments(&truth).iter().map(|(a, b)| b - a).sum();
-    assert!((amb.walking_s - walking).abs() <= 3.0, "walking {} s vs {walking} s", amb.walking_s);
-    assert!(amb.walking_too_short, "5 min of walking is below the 15 min laterality minimum");
+    assert!(
+        (amb.walking_s - walking).abs() <= 3.0,
+        "walking {} s vs {walking} s",
+        amb.walking_s
+    );
+    assert!(
+        amb.walking_too_short,
+        "5 min of walking is below the 15 min laterality minimum"
+    );
     assert_eq!(on.segments.len(), 3);
     assert!(on.segments.iter().all(|s| s.steps.unwrap_or(0) > 50));
     // Non-wear: the final 32 motionless minutes, and nothing else.
@@ -72,7 +79,10 @@ fn only_walking_turns_are_counted() {
     // No counted turn overlaps the car ride or the table.
     for t in &on.turns {
         for &(a, b, _) in &truth.other_turns {
-            assert!(t.end_s < a || t.start_s > b, "{t:?} counted during a non-walking turn {a}–{b}");
+            assert!(
+                t.end_s < a || t.start_s > b,
+                "{t:?} counted during a non-walking turn {a}–{b}"
+            );
         }
     }
     // Every walking turn is counted: k × 90° gives k quarter turns in its direction.
@@ -82,8 +92,18 @@ fn only_walking_turns_are_counted() {
             .filter(|t| t.level_deg == 90 && t.direction == d)
             .count()
     };
-    let want_left: usize = truth.walking_turns.iter().filter(|t| t.2 > 0.0).map(|t| (t.2 / 90.0) as usize).sum();
-    let want_right: usize = truth.walking_turns.iter().filter(|t| t.2 < 0.0).map(|t| (-t.2 / 90.0) as usize).sum();
+    let want_left: usize = truth
+        .walking_turns
+        .iter()
+        .filter(|t| t.2 > 0.0)
+        .map(|t| (t.2 / 90.0) as usize)
+        .sum();
+    let want_right: usize = truth
+        .walking_turns
+        .iter()
+        .filter(|t| t.2 < 0.0)
+        .map(|t| (-t.2 / 90.0) as usize)
+        .sum();
     assert_eq!(quarter(Direction::Left), want_left, "{:#?}", on.turns);
     assert_eq!(quarter(Direction::Right), want_right, "{:#?}", on.turns);
     // The turn on the spot between the first two walks is among them.
@@ -101,7 +121,12 @@ fn only_walking_turns_are_counted() {
     let (off, _) = report(AmbulationMode::Off);
     assert!(off.ambulation.is_none());
     let off_q = off.counts["90"];
-    let other_left: usize = truth.other_turns.iter().filter(|t| t.2 > 0.0).map(|t| (t.2 / 90.0) as usize).sum();
+    let other_left: usize = truth
+        .other_turns
+        .iter()
+        .filter(|t| t.2 > 0.0)
+        .map(|t| (t.2 / 90.0) as usize)
+        .sum();
     assert!(
         off_q.left as usize >= want_left + other_left - 1,
         "off counts {off_q:?}, walking {want_left}, others {other_left}"

@@ -59,14 +59,18 @@ fn segments_agree_with_the_indip_reference_bouts() {
     );
     assert!(pooled.f1() >= MIN_POOLED_F1, "F1 {:.3}", pooled.f1());
     assert!(pooled.recall() >= MIN_POOLED_RECALL, "recall {:.3}", pooled.recall());
-    assert!(pooled.precision() >= MIN_POOLED_PRECISION, "precision {:.3}", pooled.precision());
+    assert!(
+        pooled.precision() >= MIN_POOLED_PRECISION,
+        "precision {:.3}",
+        pooled.precision()
+    );
     assert!(matched >= MIN_MATCHED_BOUTS, "{matched} bouts matched");
 }
 
 /// The AX3 file (accelerometer only, placement unknown) read through OpenMovement's converter
-/// output. The walk is found (≥ 4 min of walking in the two long blocks of the file), and the
-/// steps detected are within 25 % of the 610 taken (measured 493: this limb-worn recording has
-/// about three acceleration peaks per stride, not one per step; docs/ambulation.md).
+/// output. The walk is found (its two long blocks, ≈ 40–200 s and 395–562 s), and the steps
+/// detected are within 5 % of the 610 taken (measured 619, of which 603 in the two blocks and
+/// 16 in two short bouts before them; docs/ambulation.md).
 #[test]
 fn the_610_step_ax3_walk_is_found() {
     let (samples, _m) = mobilised::load_610_steps_convert_csv();
@@ -77,12 +81,19 @@ fn the_610_step_ax3_walk_is_found() {
     for s in &segs {
         println!("  {:7.2} – {:7.2} s  {:3} steps", s.start_s, s.end_s, s.steps);
     }
-    // The two walking blocks of the recording (≈ 40–200 s and 390–562 s) are mostly covered
-    // (measured 80 % and 74 %: the rhythm of this limb-worn sensor breaks in places)...
+    // The two walking blocks are covered (measured 96 % and 100 %; a 9 s break at 136–145 s)...
     let covered = |a: f64, b: f64| -> f64 { segs.iter().map(|s| (s.end_s.min(b) - s.start_s.max(a)).max(0.0)).sum() };
-    assert!(covered(40.0, 200.0) >= 0.7 * 160.0, "first block {:.1} s", covered(40.0, 200.0));
-    assert!(covered(395.0, 560.0) >= 0.7 * 165.0, "second block {:.1} s", covered(395.0, 560.0));
+    assert!(
+        covered(40.0, 200.0) >= 0.9 * 160.0,
+        "first block {:.1} s",
+        covered(40.0, 200.0)
+    );
+    assert!(
+        covered(395.0, 560.0) >= 0.95 * 165.0,
+        "second block {:.1} s",
+        covered(395.0, 560.0)
+    );
     // ...and the motionless minutes between them are not walking.
     assert!(covered(210.0, 385.0) < 1.0, "rest between the blocks taken for walking");
-    assert!((steps as f64 - 610.0).abs() <= 0.25 * 610.0, "{steps} steps");
+    assert!((steps as f64 - 610.0).abs() <= 0.05 * 610.0, "{steps} steps");
 }

@@ -32,8 +32,9 @@ pub struct WalkingDetector {
     epoch_t0_s: f64,
     bin_index: u64,
     bin_end_s: f64,
-    sum_norm: f64,
-    sum_z: f64,
+    /// Sum of the bin's acceleration vectors (the norm is taken of the bin mean: no square
+    /// root per sample, and vibration above the bin rate averages out before the norm).
+    sum_acc: Vec3,
     count: u32,
     last_norm: f64,
     last_up: f64,
@@ -61,8 +62,7 @@ impl WalkingDetector {
             epoch_t0_s: 0.0,
             bin_index: 0,
             bin_end_s: f64::NEG_INFINITY,
-            sum_norm: 0.0,
-            sum_z: 0.0,
+            sum_acc: [0.0; 3],
             count: 0,
             last_norm: 1.0,
             last_up: 1.0,
@@ -132,10 +132,12 @@ impl WalkingDetector {
         while t_s >= self.bin_end_s {
             self.close_bin();
         }
-        let n2 = acc_g[0] * acc_g[0] + acc_g[1] * acc_g[1] + acc_g[2] * acc_g[2];
-        if n2.is_finite() {
-            self.sum_norm += n2.sqrt();
-            self.sum_z += acc_g[2];
+        if acc_g[0].is_finite() && acc_g[1].is_finite() && acc_g[2].is_finite() {
+            self.sum_acc = [
+                self.sum_acc[0] + acc_g[0],
+                self.sum_acc[1] + acc_g[1],
+                self.sum_acc[2] + acc_g[2],
+            ];
             self.count += 1;
         }
         self.wear.push(t_s, acc_g);
@@ -146,8 +148,7 @@ impl WalkingDetector {
         self.epoch_t0_s = t_s;
         self.bin_index = 0;
         self.bin_end_s = t_s + self.p.bin_s;
-        self.sum_norm = 0.0;
-        self.sum_z = 0.0;
+        self.sum_acc = [0.0; 3];
         self.count = 0;
         self.settled = false;
         self.peaks.reset();
@@ -157,16 +158,17 @@ impl WalkingDetector {
     /// Closes the current bin and runs the per-bin chain.
     fn close_bin(&mut self) {
         let (norm, up) = if self.count > 0 {
-            let norm = self.sum_norm / self.count as f64;
-            let up = if norm > 0.0 { self.sum_z / self.count as f64 / norm } else { 0.0 };
+            let k = 1.0 / self.count as f64;
+            let m = [self.sum_acc[0] * k, self.sum_acc[1] * k, self.sum_acc[2] * k];
+            let norm = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
+            let up = if norm > 0.0 { m[2] / norm } else { 0.0 };
             (norm, up)
         } else {
             (self.last_norm, self.last_up) // no sample in this bin (rate below 20 Hz, jitter)
         };
         self.last_norm = norm;
         self.last_up = up;
-        self.sum_norm = 0.0;
-        self.sum_z = 0.0;
+        self.sum_acc = [0.0; 3];
         self.count = 0;
         let bin_s = self.p.bin_s;
         let centre_s = self.epoch_t0_s + (self.bin_index as f64 + 0.5) * bin_s;

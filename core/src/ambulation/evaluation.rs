@@ -92,14 +92,23 @@ pub struct BoutMatch {
 
 impl BoutMatch {
     pub fn precision(&self) -> f64 {
-        ratio(self.matched.len() as f64, (self.matched.len() + self.false_positive.len()) as f64)
+        ratio(
+            self.matched.len() as f64,
+            (self.matched.len() + self.false_positive.len()) as f64,
+        )
     }
     pub fn recall(&self) -> f64 {
-        ratio(self.matched.len() as f64, (self.matched.len() + self.missed.len()) as f64)
+        ratio(
+            self.matched.len() as f64,
+            (self.matched.len() + self.missed.len()) as f64,
+        )
     }
     pub fn f1(&self) -> f64 {
         let m = self.matched.len() as f64;
-        ratio(2.0 * m, 2.0 * m + (self.false_positive.len() + self.missed.len()) as f64)
+        ratio(
+            2.0 * m,
+            2.0 * m + (self.false_positive.len() + self.missed.len()) as f64,
+        )
     }
 }
 
@@ -155,7 +164,11 @@ mod tests {
 
     #[test]
     fn bouts_match_one_to_one_by_overlap() {
-        let m = match_bouts(&[(0.0, 10.0), (11.0, 12.0), (30.0, 31.0)], &[(1.0, 10.0), (20.0, 25.0)], 0.5);
+        let m = match_bouts(
+            &[(0.0, 10.0), (11.0, 12.0), (30.0, 31.0)],
+            &[(1.0, 10.0), (20.0, 25.0)],
+            0.5,
+        );
         assert_eq!(m.matched.len(), 1);
         assert_eq!((m.matched[0].0, m.matched[0].1), (0, 0));
         assert_eq!(m.false_positive, vec![1, 2]);

@@ -76,7 +76,10 @@ impl Biquad {
             self.b[0] + self.b[1] * z1.0 + self.b[2] * z2.0,
             self.b[1] * z1.1 + self.b[2] * z2.1,
         );
-        let den = (1.0 + self.a[0] * z1.0 + self.a[1] * z2.0, self.a[0] * z1.1 + self.a[1] * z2.1);
+        let den = (
+            1.0 + self.a[0] * z1.0 + self.a[1] * z2.0,
+            self.a[0] * z1.1 + self.a[1] * z2.1,
+        );
         (num.0.hypot(num.1)) / (den.0.hypot(den.1))
     }
 }

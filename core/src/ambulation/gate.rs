@@ -115,6 +115,12 @@ impl SegmentGate {
         })
     }
 
+    /// Every sample before this may be released.
+    #[inline]
+    pub fn decided_until_s(&self) -> f64 {
+        self.decided_s
+    }
+
     /// Samples waiting for a decision.
     pub fn pending(&self) -> usize {
         self.queue.len()

@@ -4,7 +4,7 @@
 //! passenger sits, the sensor lies on a table and is turned by hand. Turns are counted only
 //! inside **walking segments** detected from the body-frame accelerometer:
 //!
-//! 1. samples are averaged into 50 ms bins (`bin_s`); the acceleration norm of each bin goes
+//! 1. samples are averaged into 50 ms bins (`bin_s`); the norm of each bin's mean acceleration goes
 //!    through a 0.5–3 Hz band-pass ([`filter`]);
 //! 2. peaks of the band-passed norm above `step_min_g` are step candidates, kept while the trunk
 //!    is upright (`upright_min_cos`); candidates closer than 1/`step_max_hz` are one step;
@@ -88,11 +88,20 @@ impl Ambulation {
     /// The next decided heading sample, in order.
     #[inline]
     pub fn pop(&mut self) -> Option<GatedSample> {
-        self.sync();
-        self.gate.pop()
+        if let Some(g) = self.gate.pop() {
+            return Some(g);
+        }
+        // Events only matter once the decision horizon moves past them (a segment's start or
+        // end is always final before the horizon passes it), so syncing when the horizon has
+        // moved is enough — and keeps the common path to one comparison.
+        if self.detector.decided_until_s() > self.gate.decided_until_s() {
+            self.sync();
+            self.gate.pop()
+        } else {
+            None
+        }
     }
 
-    #[inline]
     fn sync(&mut self) {
         while let Some(ev) = self.detector.pop_event() {
             if let SegmentEvent::End(seg) = ev {

@@ -171,7 +171,11 @@ impl AmbulationParams {
         }
         let nyquist = 0.5 / self.bin_s;
         if self.band_high_hz >= nyquist {
-            return err("band_high_hz", self.band_high_hz, "must be below half the bin rate (1 / (2 bin_s))");
+            return err(
+                "band_high_hz",
+                self.band_high_hz,
+                "must be below half the bin rate (1 / (2 bin_s))",
+            );
         }
         if self.band_low_hz >= self.band_high_hz {
             return err("band_low_hz", self.band_low_hz, "must be below band_high_hz");

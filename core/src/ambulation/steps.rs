@@ -57,7 +57,11 @@ impl PeakFinder {
         let [a, b, c] = self.y;
         if b > a && b >= c && b >= min_height {
             let den = a - 2.0 * b + c;
-            let off = if den < 0.0 { (0.5 * (a - c) / den).clamp(-0.5, 0.5) } else { 0.0 };
+            let off = if den < 0.0 {
+                (0.5 * (a - c) / den).clamp(-0.5, 0.5)
+            } else {
+                0.0
+            };
             Some((off, b))
         } else {
             None
@@ -253,7 +257,10 @@ mod tests {
             panic!("{ev:?}")
         };
         assert_eq!(steps, 4);
-        assert!(start_s > 1.7 && start_s < 1.85, "the run must start at the 1.85 s step: {start_s}");
+        assert!(
+            start_s > 1.7 && start_s < 1.85,
+            "the run must start at the 1.85 s step: {start_s}"
+        );
     }
 
     #[test]
@@ -269,7 +276,10 @@ mod tests {
         assert_eq!(f.push(0.2, 0.1), None);
         let (off, h) = f.push(0.1, 0.1).unwrap();
         assert_eq!(h, 0.2);
-        assert!((off - 1.0 / 6.0).abs() < 1e-12, "the vertex leans toward the higher neighbour: {off}");
+        assert!(
+            (off - 1.0 / 6.0).abs() < 1e-12,
+            "the vertex leans toward the higher neighbour: {off}"
+        );
         // Below the height: nothing.
         let mut f = PeakFinder::new();
         f.push(0.0, 0.3);

@@ -70,11 +70,17 @@ impl WearTracker {
             }
             Some(_) => {}
         }
-        for ((s, s2), (a, o)) in self.sum.iter_mut().zip(self.sum2.iter_mut()).zip(acc_g.iter().zip(self.origin)) {
-            let d = a - o;
-            *s += d;
-            *s2 += d * d;
-        }
+        let d = [
+            acc_g[0] - self.origin[0],
+            acc_g[1] - self.origin[1],
+            acc_g[2] - self.origin[2],
+        ];
+        self.sum = [self.sum[0] + d[0], self.sum[1] + d[1], self.sum[2] + d[2]];
+        self.sum2 = [
+            self.sum2[0] + d[0] * d[0],
+            self.sum2[1] + d[1] * d[1],
+            self.sum2[2] + d[2] * d[2],
+        ];
         self.n += 1;
         self.win_last_s = t_s;
     }
@@ -176,7 +182,10 @@ mod tests {
         assert!((tr.covered_s() - t).abs() < 0.1);
         assert_eq!(tr.periods().len(), 1);
         let nw = tr.periods()[0];
-        assert!((nw.start_s - 600.0).abs() <= 60.0 && (nw.end_s - 3000.0).abs() <= 60.0, "{nw:?}");
+        assert!(
+            (nw.start_s - 600.0).abs() <= 60.0 && (nw.end_s - 3000.0).abs() <= 60.0,
+            "{nw:?}"
+        );
         assert!(tr.nonwear_s() > 2300.0 && tr.nonwear_s() <= 2400.0);
     }
 

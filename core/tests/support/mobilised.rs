@@ -85,7 +85,10 @@ pub fn load_610_steps_convert_csv() -> (Vec<Sample>, Mounting) {
     for (i, line) in text.lines().enumerate() {
         let mut it = line.split(',');
         let ts = it.next().unwrap_or("");
-        let clock = ts.split(' ').nth(1).unwrap_or_else(|| panic!("{}:{}: bad time", path.display(), i + 1));
+        let clock = ts
+            .split(' ')
+            .nth(1)
+            .unwrap_or_else(|| panic!("{}:{}: bad time", path.display(), i + 1));
         let hms: Vec<f64> = clock.split(':').map(|x| x.parse().unwrap()).collect();
         let mut t = hms[0] * 3600.0 + hms[1] * 60.0 + hms[2] + day_offset;
         if t < prev - 43_200.0 {

@@ -1,0 +1,217 @@
+//! The application: shared state, the router with its middleware, start-up and shutdown.
+
+use crate::config::ServerConfig;
+use crate::handlers::{
+    calibrations, cohorts, devices, health, jobs, participants, recordings, results, studies, tokens,
+};
+use crate::jobs::JobQueue;
+use crate::storage::{BlobStore, LocalStore};
+use anyhow::Context;
+use axum::Router;
+use axum::extract::DefaultBodyLimit;
+use axum::http::{HeaderName, Request, StatusCode};
+use axum::routing::{get, patch, post};
+use std::sync::Arc;
+use std::time::Duration;
+use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
+use tower_http::timeout::TimeoutLayer;
+use tower_http::trace::TraceLayer;
+
+/// Header carrying the request id (set when the client sends none, echoed in the response,
+/// logged with every line, stored in the audit log).
+pub const REQUEST_ID_HEADER: &str = "x-request-id";
+
+/// What every handler can reach.
+#[derive(Debug, Clone)]
+pub struct AppState {
+    pub pool: crate::db::Pool,
+    pub store: Arc<dyn BlobStore>,
+    pub config: Arc<ServerConfig>,
+    pub jobs: JobQueue,
+}
+
+impl AppState {
+    /// Opens the data directory: database (migrated), file store (staging files of a crashed
+    /// run removed, objects no row refers to collected).
+    pub async fn open(config: ServerConfig) -> anyhow::Result<Self> {
+        std::fs::create_dir_all(&config.store.data_dir)
+            .with_context(|| format!("creating data directory {}", config.store.data_dir.display()))?;
+        let pool = crate::db::connect(&config.store.database_url()).await?;
+        let store: Arc<dyn BlobStore> =
+            Arc::new(LocalStore::open(&config.store.data_dir).context("opening the file store")?);
+        let cpu = crate::config::cores();
+        let state = Self {
+            pool,
+            store,
+            config: Arc::new(config),
+            jobs: JobQueue::new(cpu),
+        };
+        state.collect_orphans().await?;
+        Ok(state)
+    }
+
+    /// Deletes objects that no row refers to (an upload or result interrupted between writing
+    /// its file and committing its row). Runs before the server accepts requests.
+    async fn collect_orphans(&self) -> anyhow::Result<()> {
+        let referenced: std::collections::HashSet<String> = crate::db::blobs::referenced_keys(&self.pool)
+            .await?
+            .into_iter()
+            .collect();
+        let mut removed = 0;
+        for key in self.store.list_keys().await? {
+            if !referenced.contains(&key) {
+                self.store.delete(&key).await?;
+                removed += 1;
+            }
+        }
+        if removed > 0 {
+            tracing::info!(removed, "removed stored files no row referred to");
+        }
+        Ok(())
+    }
+}
+
+/// The router: `/healthz`, `/api/openapi.json`, `/api/v1/…`, and the dashboard at `/`.
+pub fn router(state: AppState) -> Router {
+    let cfg = state.config.clone();
+    let timeout = Duration::from_secs_f64(cfg.request_timeout_s.max(1.0));
+
+    // Streamed uploads: no overall timeout (an idle timeout applies), no axum body limit (the
+    // configured upload limit is enforced while streaming).
+    let uploads = Router::new()
+        .route(
+            "/api/v1/studies/{study}/participants/{participant}/recordings",
+            axum::routing::put(recordings::upload_raw).post(recordings::upload_multipart),
+        )
+        .route("/api/v1/devices/{device}/calibrations", post(calibrations::create))
+        .layer(DefaultBodyLimit::disable());
+
+    let api = Router::new()
+        .route("/api/v1/me", get(tokens::me))
+        .route("/api/v1/tokens", post(tokens::create))
+        .route("/api/v1/tokens/{token}", axum::routing::delete(tokens::revoke))
+        .route("/api/v1/studies", get(studies::list).post(studies::create))
+        .route("/api/v1/studies/{study}", get(studies::get).patch(studies::update))
+        .route("/api/v1/studies/{study}/audit", get(studies::audit))
+        .route(
+            "/api/v1/studies/{study}/tokens",
+            get(tokens::list_for_study).post(tokens::create_for_study),
+        )
+        .route(
+            "/api/v1/studies/{study}/cohorts",
+            get(cohorts::list).post(cohorts::create),
+        )
+        .route(
+            "/api/v1/studies/{study}/cohorts/{cohort}",
+            get(cohorts::get).patch(cohorts::update).delete(cohorts::delete),
+        )
+        .route(
+            "/api/v1/studies/{study}/participants",
+            get(participants::list).post(participants::create),
+        )
+        .route(
+            "/api/v1/studies/{study}/participants/{participant}",
+            get(participants::get)
+                .patch(participants::update)
+                .delete(participants::delete),
+        )
+        .route(
+            "/api/v1/studies/{study}/devices",
+            get(devices::list).post(devices::create),
+        )
+        .route(
+            "/api/v1/studies/{study}/devices/{device}",
+            get(devices::get).merge(patch(devices::update)),
+        )
+        .route("/api/v1/studies/{study}/recordings", get(recordings::list))
+        .route("/api/v1/studies/{study}/jobs", get(jobs::list))
+        .route("/api/v1/devices/{device}/calibrations", get(calibrations::list))
+        .route(
+            "/api/v1/devices/{device}/calibrations/{calibration}",
+            get(calibrations::get),
+        )
+        .route(
+            "/api/v1/recordings/{recording}",
+            get(recordings::get).delete(recordings::delete),
+        )
+        .route("/api/v1/recordings/{recording}/jobs", get(recordings::jobs))
+        .route("/api/v1/recordings/{recording}/analyses", post(recordings::reanalyze))
+        .route("/api/v1/recordings/{recording}/result", get(results::get))
+        .route("/api/v1/recordings/{recording}/results", get(results::list))
+        .route("/api/v1/recordings/{recording}/heading", get(results::heading))
+        .route("/api/v1/jobs/{job}", get(jobs::get))
+        .route("/api/openapi.json", get(crate::openapi::document))
+        .route("/healthz", get(health::healthz))
+        .layer(DefaultBodyLimit::max(cfg.max_json_bytes))
+        .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, timeout));
+
+    let mut app = uploads.merge(api).fallback(api_not_found);
+    if cfg.web_dir.is_dir() {
+        app = app
+            .fallback_service(tower_http::services::ServeDir::new(&cfg.web_dir).append_index_html_on_directories(true));
+    }
+    let request_id = HeaderName::from_static(REQUEST_ID_HEADER);
+    app.with_state(state)
+        .layer(PropagateRequestIdLayer::new(request_id.clone()))
+        .layer(TraceLayer::new_for_http().make_span_with(|req: &Request<_>| {
+            let id = req
+                .headers()
+                .get(REQUEST_ID_HEADER)
+                .and_then(|v| v.to_str().ok())
+                .unwrap_or("-");
+            tracing::info_span!("request", request_id = %id, method = %req.method(), path = %req.uri().path())
+        }))
+        .layer(SetRequestIdLayer::new(request_id, MakeRequestUuid))
+}
+
+async fn api_not_found(uri: axum::http::Uri) -> crate::error::ApiError {
+    crate::error::ApiError::NotFound(format!("no route for {}", uri.path()))
+}
+
+/// Runs the server until SIGINT/SIGTERM: HTTP stops accepting, running jobs get the grace
+/// period to finish and otherwise return to the queue.
+pub async fn serve(config: ServerConfig) -> anyhow::Result<()> {
+    let workers = config.worker_count();
+    let bind = config.bind;
+    let state = AppState::open(config).await?;
+    let listener = tokio::net::TcpListener::bind(bind)
+        .await
+        .with_context(|| format!("binding {bind}"))?;
+    let addr = listener.local_addr()?;
+    let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
+    let handles = crate::jobs::spawn_workers(state.clone(), workers, stop_rx);
+    tracing::info!(%addr, workers, data_dir = %state.config.store.data_dir.display(), "rotometer server listening");
+    // Tests and scripts read this line to find the port when binding port 0.
+    println!("listening on http://{addr}");
+    let app = router(state.clone());
+    let stop_tx2 = stop_tx.clone();
+    axum::serve(listener, app)
+        .with_graceful_shutdown(async move {
+            shutdown_signal().await;
+            tracing::info!("shutdown requested");
+            let _ = stop_tx2.send(true);
+        })
+        .await?;
+    let _ = stop_tx.send(true);
+    for h in handles {
+        let _ = h.await;
+    }
+    state.pool.close().await;
+    tracing::info!("stopped");
+    Ok(())
+}
+
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let term = async {
+        if let Ok(mut s) = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            s.recv().await;
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! { _ = ctrl_c => {}, _ = term => {} }
+}

@@ -1,0 +1,141 @@
+//! One error type for the whole API, rendered as RFC 9457 `application/problem+json`.
+//!
+//! Handlers return `Result<_, ApiError>`; every variant maps to one HTTP status and a stable
+//! `type` tag, so clients can branch on `type` and show `detail` to people. Internal errors are
+//! logged with the request id and answered with a generic detail (no SQL or paths leak out).
+
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+
+/// Everything a request can fail with.
+#[derive(Debug, thiserror::Error)]
+pub enum ApiError {
+    /// No or malformed `Authorization: Bearer` header, or an unknown/revoked token.
+    #[error("{0}")]
+    Unauthorized(String),
+    /// The token is valid but its role does not allow this action.
+    #[error("{0}")]
+    Forbidden(String),
+    /// The resource does not exist, or the token has no role in the study that owns it (the two
+    /// are indistinguishable on purpose, so ids of other studies cannot be probed).
+    #[error("{0}")]
+    NotFound(String),
+    /// The request is syntactically fine but violates a uniqueness or state rule.
+    #[error("{0}")]
+    Conflict(String),
+    /// Malformed JSON, query or header.
+    #[error("{0}")]
+    BadRequest(String),
+    /// The uploaded file (or profile) is not a usable recording; `issues` lists where and why.
+    #[error("{detail}")]
+    Unprocessable {
+        detail: String,
+        issues: Vec<rotometer_core::Issue>,
+    },
+    /// The body exceeds the configured limit.
+    #[error("{0}")]
+    PayloadTooLarge(String),
+    /// The client's digest does not match the bytes received.
+    #[error("{0}")]
+    DigestMismatch(String),
+    /// A feature this build does not have yet.
+    #[error("{0}")]
+    NotImplemented(String),
+    /// A bug or an infrastructure failure; details go to the log only.
+    #[error("internal error: {0:#}")]
+    Internal(#[from] anyhow::Error),
+}
+
+impl ApiError {
+    pub fn not_found(what: impl std::fmt::Display) -> Self {
+        ApiError::NotFound(format!("{what} not found"))
+    }
+    pub fn bad_request(msg: impl Into<String>) -> Self {
+        ApiError::BadRequest(msg.into())
+    }
+
+    fn status_and_type(&self) -> (StatusCode, &'static str, &'static str) {
+        match self {
+            ApiError::Unauthorized(_) => (StatusCode::UNAUTHORIZED, "unauthorized", "Unauthorized"),
+            ApiError::Forbidden(_) => (StatusCode::FORBIDDEN, "forbidden", "Forbidden"),
+            ApiError::NotFound(_) => (StatusCode::NOT_FOUND, "not-found", "Not found"),
+            ApiError::Conflict(_) => (StatusCode::CONFLICT, "conflict", "Conflict"),
+            ApiError::BadRequest(_) => (StatusCode::BAD_REQUEST, "bad-request", "Bad request"),
+            ApiError::Unprocessable { .. } => (
+                StatusCode::UNPROCESSABLE_ENTITY,
+                "invalid-recording",
+                "Input not usable",
+            ),
+            ApiError::PayloadTooLarge(_) => (StatusCode::PAYLOAD_TOO_LARGE, "payload-too-large", "Payload too large"),
+            ApiError::DigestMismatch(_) => (StatusCode::UNPROCESSABLE_ENTITY, "digest-mismatch", "Digest mismatch"),
+            ApiError::NotImplemented(_) => (StatusCode::NOT_IMPLEMENTED, "not-implemented", "Not implemented"),
+            ApiError::Internal(_) => (StatusCode::INTERNAL_SERVER_ERROR, "internal", "Internal server error"),
+        }
+    }
+}
+
+/// The problem document (RFC 9457). `type` is a relative URI naming the error kind.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct Problem {
+    #[serde(rename = "type")]
+    pub kind: String,
+    pub title: String,
+    pub status: u16,
+    pub detail: String,
+    /// Where and why an input was rejected (file, line, field, reason), for invalid recordings.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[schema(value_type = Vec<Object>)]
+    pub issues: Vec<rotometer_core::Issue>,
+}
+
+/// Media type of error bodies.
+pub const PROBLEM_JSON: &str = "application/problem+json";
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        let (status, kind, title) = self.status_and_type();
+        let detail = match &self {
+            ApiError::Internal(e) => {
+                tracing::error!(error = %format!("{e:#}"), "internal error");
+                "an internal error occurred; see the server log".to_string()
+            }
+            other => other.to_string(),
+        };
+        let issues = match self {
+            ApiError::Unprocessable { issues, .. } => issues,
+            _ => Vec::new(),
+        };
+        let body = Problem {
+            kind: format!("/problems/{kind}"),
+            title: title.to_string(),
+            status: status.as_u16(),
+            detail,
+            issues,
+        };
+        let mut resp = (status, axum::Json(body)).into_response();
+        resp.headers_mut()
+            .insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+        resp
+    }
+}
+
+impl From<sqlx::Error> for ApiError {
+    fn from(e: sqlx::Error) -> Self {
+        ApiError::Internal(anyhow::Error::new(e))
+    }
+}
+
+impl From<std::io::Error> for ApiError {
+    fn from(e: std::io::Error) -> Self {
+        ApiError::Internal(anyhow::Error::new(e))
+    }
+}
+
+/// Converts axum's own rejections (bad JSON, bad query, bad path) into problem documents.
+pub fn rejection(msg: impl std::fmt::Display) -> ApiError {
+    ApiError::BadRequest(msg.to_string())
+}
+
+/// Result alias used by handlers.
+pub type ApiResult<T> = Result<T, ApiError>;

@@ -1,0 +1,236 @@
+//! `/api/v1/devices/{device}/calibrations`: immutable profile versions.
+
+use super::devices::device_for;
+use super::{PageQuery, Paged};
+use crate::app::AppState;
+use crate::auth::{Auth, Role};
+use crate::db::{self, calibrations::ProfileRow, jobs::Job};
+use crate::error::{ApiError, ApiResult};
+use crate::extract::{Path, Query};
+use axum::Json;
+use axum::body::Body;
+use axum::extract::State;
+use axum::http::{HeaderMap, StatusCode, header};
+use rotometer_core::calibration::CalibrationProfile;
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+pub struct CreateQuery {
+    /// Validity start (RFC 3339 or a date). Default: the profile's `calibrated_at` (JSON) or
+    /// the session's start time, else now.
+    pub valid_from: Option<String>,
+    /// Validity end (exclusive); default open-ended.
+    pub valid_to: Option<String>,
+    /// Session file name (sessions only).
+    pub file_name: Option<String>,
+}
+
+/// Answer of a calibration upload: the new profile (JSON), or the job computing it (session).
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct CalibrationCreated {
+    pub profile: Option<ProfileRow>,
+    pub job: Option<Job>,
+}
+
+/// A profile version with its JSON and quality report.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct ProfileView {
+    #[serde(flatten)]
+    pub row: ProfileRow,
+    #[schema(value_type = Object)]
+    pub profile: serde_json::Value,
+    #[schema(value_type = Option<Object>)]
+    pub quality: Option<serde_json::Value>,
+}
+
+fn norm_opt(v: Option<&str>, name: &str) -> ApiResult<Option<String>> {
+    v.map(|s| {
+        crate::timeutil::normalize(s)
+            .ok_or_else(|| ApiError::bad_request(format!("{name}: '{s}' is not a date or RFC 3339 instant")))
+    })
+    .transpose()
+}
+
+/// Adds a calibration profile version. `Content-Type: application/json` = a profile JSON
+/// (stored at once, 201 with `profile`); any other body = a raw calibration session, streamed
+/// and analysed by a `calibrate` job (201 with `job`).
+#[utoipa::path(post, path = "/api/v1/devices/{device}/calibrations", tag = "calibrations", params(CreateQuery),
+    responses((status = 201, body = CalibrationCreated), (status = 422, body = crate::error::Problem)))]
+pub async fn create(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(device): Path<String>,
+    Query(q): Query<CreateQuery>,
+    headers: HeaderMap,
+    body: Body,
+) -> ApiResult<(StatusCode, Json<CalibrationCreated>)> {
+    let dev = device_for(&st, &auth, &device, Role::Uploader).await?;
+    let valid_from = norm_opt(q.valid_from.as_deref(), "valid_from")?;
+    let valid_to = norm_opt(q.valid_to.as_deref(), "valid_to")?;
+    let is_json = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.starts_with("application/json"));
+    if is_json {
+        let bytes = axum::body::to_bytes(body, st.config.max_json_bytes)
+            .await
+            .map_err(|_| {
+                ApiError::PayloadTooLarge(format!(
+                    "a profile JSON may have at most {} bytes",
+                    st.config.max_json_bytes
+                ))
+            })?;
+        let text = std::str::from_utf8(&bytes).map_err(|_| ApiError::bad_request("the profile is not UTF-8"))?;
+        let profile = CalibrationProfile::from_json(text).map_err(|e| ApiError::Unprocessable {
+            detail: e.to_string(),
+            issues: Vec::new(),
+        })?;
+        profile.applier().map_err(|e| ApiError::Unprocessable {
+            detail: e.to_string(),
+            issues: Vec::new(),
+        })?;
+        if let Some(id) = profile.device_id.as_deref()
+            && id != dev.serial
+        {
+            return Err(ApiError::Unprocessable {
+                detail: format!("the profile is for device '{id}', not '{}'", dev.serial),
+                issues: Vec::new(),
+            });
+        }
+        let valid_from = valid_from
+            .or_else(|| profile.calibrated_at.as_deref().and_then(crate::timeutil::normalize))
+            .unwrap_or_else(db::now_text);
+        if let Some(to) = &valid_to
+            && *to <= valid_from
+        {
+            return Err(ApiError::bad_request("valid_to must be after valid_from"));
+        }
+        let quality = profile.quality.as_ref().map(|q| q.to_string());
+        let mut tx = db::begin_write(&st.pool).await?;
+        let row = db::calibrations::insert(
+            &mut tx,
+            &db::calibrations::NewProfile {
+                device_id: &dev.id,
+                valid_from: &valid_from,
+                valid_to: valid_to.as_deref(),
+                source: "json",
+                session_sha256: None,
+                profile_json: text,
+                quality_json: quality.as_deref(),
+                magnetometer_passed: profile.magnetometer_passed(),
+            },
+        )
+        .await?;
+        db::audit::append(
+            &mut *tx,
+            &auth.actor(),
+            "calibration.create",
+            Some(&dev.study_id),
+            Some(&row.id),
+            Some(&serde_json::json!({"device_id": dev.id, "version": row.version})),
+        )
+        .await?;
+        tx.commit().await?;
+        return Ok((
+            StatusCode::CREATED,
+            Json(CalibrationCreated {
+                profile: Some(row),
+                job: None,
+            }),
+        ));
+    }
+
+    if !crate::analysis::SESSION_CALIBRATION_AVAILABLE {
+        return Err(ApiError::NotImplemented(
+            "computing profiles from calibration sessions is not in this build yet; upload a profile JSON (Content-Type: application/json)".into(),
+        ));
+    }
+    let staged = crate::upload::stage_body(&st, &headers, body).await?;
+    let committed = st.store.commit(staged).await?;
+    let params = crate::jobs::calibrate::CalibrateParams {
+        valid_from,
+        valid_to,
+        file_name: q.file_name.clone(),
+    };
+    let params_json = serde_json::to_string(&params).map_err(|e| ApiError::Internal(e.into()))?;
+    let outcome = async {
+        let mut tx = db::begin_write(&st.pool).await?;
+        let job = db::jobs::insert(
+            &mut *tx,
+            &db::jobs::NewJob {
+                kind: db::jobs::KIND_CALIBRATE,
+                study_id: &dev.study_id,
+                recording_id: None,
+                device_id: Some(&dev.id),
+                input_key: Some(&committed.key),
+                params_json: &params_json,
+                method: None,
+                algorithm_version: rotometer_core::report::ALGORITHM_VERSION,
+                max_attempts: st.config.job_max_attempts as i64,
+            },
+        )
+        .await?;
+        db::audit::append(
+            &mut *tx,
+            &auth.actor(),
+            "calibration.session_upload",
+            Some(&dev.study_id),
+            Some(&job.id),
+            Some(&serde_json::json!({"device_id": dev.id, "sha256": committed.key})),
+        )
+        .await?;
+        tx.commit().await?;
+        Ok::<_, ApiError>(job)
+    }
+    .await;
+    match outcome {
+        Ok(job) => {
+            st.jobs.wake();
+            Ok((
+                StatusCode::CREATED,
+                Json(CalibrationCreated {
+                    profile: None,
+                    job: Some(job),
+                }),
+            ))
+        }
+        Err(e) => {
+            if committed.created {
+                super::recordings::drop_if_orphan(&st, &committed.key).await;
+            }
+            Err(e)
+        }
+    }
+}
+
+#[utoipa::path(get, path = "/api/v1/devices/{device}/calibrations", tag = "calibrations", params(PageQuery),
+    responses((status = 200, body = Paged<ProfileRow>)))]
+pub async fn list(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(device): Path<String>,
+    Query(q): Query<PageQuery>,
+) -> ApiResult<Json<Paged<ProfileRow>>> {
+    let dev = device_for(&st, &auth, &device, Role::Viewer).await?;
+    let page = q.page()?;
+    Ok(Json(Paged::new(
+        db::calibrations::list(&st.pool, &dev.id, page).await?,
+        page,
+    )))
+}
+
+#[utoipa::path(get, path = "/api/v1/devices/{device}/calibrations/{calibration}", tag = "calibrations",
+    responses((status = 200, body = ProfileView)))]
+pub async fn get(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path((device, cal)): Path<(String, String)>,
+) -> ApiResult<Json<ProfileView>> {
+    let dev = device_for(&st, &auth, &device, Role::Viewer).await?;
+    let row = db::calibrations::get(&st.pool, &dev.id, &cal)
+        .await?
+        .ok_or_else(|| ApiError::not_found(format_args!("calibration profile '{cal}'")))?;
+    let profile = serde_json::from_str(&row.profile_json).map_err(|e| ApiError::Internal(e.into()))?;
+    let quality = row.quality_json.as_deref().and_then(|q| serde_json::from_str(q).ok());
+    Ok(Json(ProfileView { row, profile, quality }))
+}

@@ -1,0 +1,134 @@
+//! `/api/v1/studies/{study}/cohorts`.
+
+use super::{PageQuery, Paged, conflict, study_for};
+use crate::app::AppState;
+use crate::auth::{Auth, Role};
+use crate::db::{self, cohorts::Cohort};
+use crate::error::{ApiError, ApiResult};
+use crate::extract::{Json, Path, Query};
+use axum::extract::State;
+use axum::http::StatusCode;
+use serde::Deserialize;
+
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CohortFields {
+    pub name: Option<String>,
+    pub description: Option<String>,
+}
+
+#[utoipa::path(post, path = "/api/v1/studies/{study}/cohorts", tag = "cohorts", request_body = CohortFields,
+    responses((status = 201, body = Cohort), (status = 409, body = crate::error::Problem)))]
+pub async fn create(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(study): Path<String>,
+    Json(body): Json<CohortFields>,
+) -> ApiResult<(StatusCode, Json<Cohort>)> {
+    study_for(&st, &auth, &study, Role::Admin).await?;
+    let name = super::required(&body.name, "name")?;
+    let mut tx = db::begin_write(&st.pool).await?;
+    let c = db::cohorts::insert(&mut *tx, &study, name, body.description.as_deref())
+        .await
+        .map_err(|e| conflict(e, || format!("a cohort named '{name}' already exists in this study")))?;
+    db::audit::append(
+        &mut *tx,
+        &auth.actor(),
+        "cohort.create",
+        Some(&study),
+        Some(&c.id),
+        None,
+    )
+    .await?;
+    tx.commit().await?;
+    Ok((StatusCode::CREATED, Json(c)))
+}
+
+#[utoipa::path(get, path = "/api/v1/studies/{study}/cohorts", tag = "cohorts", params(PageQuery),
+    responses((status = 200, body = Paged<Cohort>)))]
+pub async fn list(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(study): Path<String>,
+    Query(q): Query<PageQuery>,
+) -> ApiResult<Json<Paged<Cohort>>> {
+    study_for(&st, &auth, &study, Role::Viewer).await?;
+    let page = q.page()?;
+    Ok(Json(Paged::new(db::cohorts::list(&st.pool, &study, page).await?, page)))
+}
+
+#[utoipa::path(get, path = "/api/v1/studies/{study}/cohorts/{cohort}", tag = "cohorts",
+    responses((status = 200, body = Cohort)))]
+pub async fn get(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path((study, cohort)): Path<(String, String)>,
+) -> ApiResult<Json<Cohort>> {
+    study_for(&st, &auth, &study, Role::Viewer).await?;
+    db::cohorts::get(&st.pool, &study, &cohort)
+        .await?
+        .map(Json)
+        .ok_or_else(|| ApiError::not_found(format_args!("cohort '{cohort}'")))
+}
+
+#[utoipa::path(patch, path = "/api/v1/studies/{study}/cohorts/{cohort}", tag = "cohorts", request_body = CohortFields,
+    responses((status = 200, body = Cohort)))]
+pub async fn update(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path((study, cohort)): Path<(String, String)>,
+    Json(body): Json<CohortFields>,
+) -> ApiResult<Json<Cohort>> {
+    study_for(&st, &auth, &study, Role::Admin).await?;
+    if body.name.as_deref().is_some_and(|n| n.trim().is_empty()) {
+        return Err(ApiError::bad_request("field 'name' must not be blank"));
+    }
+    let mut tx = db::begin_write(&st.pool).await?;
+    let c = db::cohorts::update(
+        &mut *tx,
+        &study,
+        &cohort,
+        body.name.as_deref(),
+        body.description.as_deref(),
+    )
+    .await
+    .map_err(|e| conflict(e, || "a cohort with that name already exists in this study".into()))?
+    .ok_or_else(|| ApiError::not_found(format_args!("cohort '{cohort}'")))?;
+    db::audit::append(
+        &mut *tx,
+        &auth.actor(),
+        "cohort.update",
+        Some(&study),
+        Some(&cohort),
+        None,
+    )
+    .await?;
+    tx.commit().await?;
+    Ok(Json(c))
+}
+
+/// Deletes a cohort (study admin); its participants stay, without a cohort.
+#[utoipa::path(delete, path = "/api/v1/studies/{study}/cohorts/{cohort}", tag = "cohorts",
+    responses((status = 204)))]
+pub async fn delete(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path((study, cohort)): Path<(String, String)>,
+) -> ApiResult<StatusCode> {
+    study_for(&st, &auth, &study, Role::Admin).await?;
+    let mut tx = db::begin_write(&st.pool).await?;
+    if !db::cohorts::delete(&mut *tx, &study, &cohort).await? {
+        return Err(ApiError::not_found(format_args!("cohort '{cohort}'")));
+    }
+    db::audit::append(
+        &mut *tx,
+        &auth.actor(),
+        "cohort.delete",
+        Some(&study),
+        Some(&cohort),
+        None,
+    )
+    .await?;
+    tx.commit().await?;
+    Ok(StatusCode::NO_CONTENT)
+}

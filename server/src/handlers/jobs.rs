@@ -1,0 +1,95 @@
+//! `/api/v1/jobs/{job}` and `/api/v1/studies/{study}/jobs`.
+
+use super::{Paged, study_for};
+use crate::app::AppState;
+use crate::auth::{Auth, Role};
+use crate::db::{self, jobs::Job};
+use crate::error::{ApiError, ApiResult};
+use crate::extract::{Json, Path, Query};
+use axum::extract::State;
+use serde::{Deserialize, Serialize};
+
+/// A job with, once it succeeded, a short view of its result.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct JobView {
+    #[serde(flatten)]
+    pub job: Job,
+    pub result: Option<JobResult>,
+}
+
+/// What a finished job produced.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct JobResult {
+    pub id: String,
+    /// Where the full result is.
+    pub url: String,
+    /// Counts per level ("90" … "360"): left, right, laterality_index.
+    #[schema(value_type = Object)]
+    pub counts: serde_json::Value,
+    pub walking_s: f64,
+    pub calibration_warning: Option<String>,
+}
+
+/// Loads a job, checking the caller's role in its study.
+pub async fn job_for(st: &AppState, auth: &Auth, id: &str, min: Role) -> ApiResult<Job> {
+    let job = db::jobs::get(&st.pool, id)
+        .await?
+        .ok_or_else(|| ApiError::not_found(format_args!("job '{id}'")))?;
+    auth.require(&job.study_id, min).map_err(|e| match e {
+        ApiError::NotFound(_) => ApiError::not_found(format_args!("job '{id}'")),
+        other => other,
+    })?;
+    Ok(job)
+}
+
+#[utoipa::path(get, path = "/api/v1/jobs/{job}", tag = "jobs",
+    responses((status = 200, body = JobView), (status = 404, body = crate::error::Problem)))]
+pub async fn get(State(st): State<AppState>, auth: Auth, Path(id): Path<String>) -> ApiResult<Json<JobView>> {
+    let job = job_for(&st, &auth, &id, Role::Viewer).await?;
+    let result = match (&job.result_id, &job.recording_id) {
+        (Some(rid), Some(rec)) => match db::results::get(&st.pool, rid).await? {
+            Some(r) => {
+                let report: serde_json::Value =
+                    serde_json::from_str(&r.report_json).map_err(|e| ApiError::Internal(e.into()))?;
+                Some(JobResult {
+                    url: format!("/api/v1/recordings/{rec}/result?result={rid}"),
+                    id: r.id,
+                    counts: report.get("counts").cloned().unwrap_or_default(),
+                    walking_s: r.walking_s,
+                    calibration_warning: r.calibration_warning,
+                })
+            }
+            None => None,
+        },
+        _ => None,
+    };
+    Ok(Json(JobView { job, result }))
+}
+
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+pub struct ListQuery {
+    /// Only jobs in this state.
+    pub state: Option<String>,
+    pub limit: Option<i64>,
+    pub offset: Option<i64>,
+}
+
+#[utoipa::path(get, path = "/api/v1/studies/{study}/jobs", tag = "jobs", params(ListQuery),
+    responses((status = 200, body = Paged<Job>)))]
+pub async fn list(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(study): Path<String>,
+    Query(q): Query<ListQuery>,
+) -> ApiResult<Json<Paged<Job>>> {
+    study_for(&st, &auth, &study, Role::Viewer).await?;
+    let page = super::PageQuery {
+        limit: q.limit,
+        offset: q.offset,
+    }
+    .page()?;
+    Ok(Json(Paged::new(
+        db::jobs::list_for_study(&st.pool, &study, q.state.as_deref(), page).await?,
+        page,
+    )))
+}

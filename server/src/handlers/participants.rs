@@ -1,0 +1,180 @@
+//! `/api/v1/studies/{study}/participants`.
+
+use super::{PageQuery, Paged, conflict, study_for};
+use crate::app::AppState;
+use crate::auth::{Auth, Role};
+use crate::db::{
+    self,
+    participants::{Participant, ParticipantFields},
+};
+use crate::error::{ApiError, ApiResult};
+use crate::extract::{Json, Path, Query};
+use axum::extract::State;
+use axum::http::StatusCode;
+use serde::Deserialize;
+
+/// Codes are pseudonyms: short, no spaces, so that names are not typed in by habit.
+pub const MAX_CODE_LEN: usize = 64;
+
+fn check_code(code: &str) -> ApiResult<()> {
+    if code.len() > MAX_CODE_LEN || code.chars().any(char::is_whitespace) {
+        return Err(ApiError::bad_request(format!(
+            "participant code must be a pseudonymous code of at most {MAX_CODE_LEN} characters without spaces"
+        )));
+    }
+    Ok(())
+}
+
+async fn check_cohort(st: &AppState, study: &str, cohort: Option<&str>) -> ApiResult<()> {
+    if let Some(c) = cohort
+        && db::cohorts::get(&st.pool, study, c).await?.is_none()
+    {
+        return Err(ApiError::bad_request(format!(
+            "cohort_id '{c}' is not a cohort of this study"
+        )));
+    }
+    Ok(())
+}
+
+#[utoipa::path(post, path = "/api/v1/studies/{study}/participants", tag = "participants", request_body = ParticipantFields,
+    responses((status = 201, body = Participant), (status = 409, body = crate::error::Problem)))]
+pub async fn create(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(study): Path<String>,
+    Json(body): Json<ParticipantFields>,
+) -> ApiResult<(StatusCode, Json<Participant>)> {
+    study_for(&st, &auth, &study, Role::Uploader).await?;
+    let code = super::required(&body.code, "code")?.to_string();
+    check_code(&code)?;
+    check_cohort(&st, &study, body.cohort_id.as_deref()).await?;
+    let mut tx = db::begin_write(&st.pool).await?;
+    let p = db::participants::insert(&mut *tx, &study, &code, &body)
+        .await
+        .map_err(|e| conflict(e, || format!("participant code '{code}' already exists in this study")))?;
+    db::audit::append(
+        &mut *tx,
+        &auth.actor(),
+        "participant.create",
+        Some(&study),
+        Some(&p.id),
+        None,
+    )
+    .await?;
+    tx.commit().await?;
+    Ok((StatusCode::CREATED, Json(p)))
+}
+
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+pub struct ListQuery {
+    /// Only participants of this cohort.
+    pub cohort: Option<String>,
+    pub limit: Option<i64>,
+    pub offset: Option<i64>,
+}
+
+#[utoipa::path(get, path = "/api/v1/studies/{study}/participants", tag = "participants", params(ListQuery),
+    responses((status = 200, body = Paged<Participant>)))]
+pub async fn list(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(study): Path<String>,
+    Query(q): Query<ListQuery>,
+) -> ApiResult<Json<Paged<Participant>>> {
+    study_for(&st, &auth, &study, Role::Viewer).await?;
+    let page = PageQuery {
+        limit: q.limit,
+        offset: q.offset,
+    }
+    .page()?;
+    Ok(Json(Paged::new(
+        db::participants::list(&st.pool, &study, q.cohort.as_deref(), page).await?,
+        page,
+    )))
+}
+
+#[utoipa::path(get, path = "/api/v1/studies/{study}/participants/{participant}", tag = "participants",
+    responses((status = 200, body = Participant)))]
+pub async fn get(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path((study, p)): Path<(String, String)>,
+) -> ApiResult<Json<Participant>> {
+    study_for(&st, &auth, &study, Role::Viewer).await?;
+    db::participants::get(&st.pool, &study, &p)
+        .await?
+        .map(Json)
+        .ok_or_else(|| ApiError::not_found(format_args!("participant '{p}'")))
+}
+
+/// Updates fields; `"cohort_id": ""` removes the participant from their cohort.
+#[utoipa::path(patch, path = "/api/v1/studies/{study}/participants/{participant}", tag = "participants", request_body = ParticipantFields,
+    responses((status = 200, body = Participant)))]
+pub async fn update(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path((study, p)): Path<(String, String)>,
+    Json(mut body): Json<ParticipantFields>,
+) -> ApiResult<Json<Participant>> {
+    study_for(&st, &auth, &study, Role::Uploader).await?;
+    if let Some(code) = body.code.as_deref() {
+        if code.trim().is_empty() {
+            return Err(ApiError::bad_request("field 'code' must not be blank"));
+        }
+        check_code(code)?;
+    }
+    let clear_cohort = body.cohort_id.as_deref() == Some("");
+    if clear_cohort {
+        body.cohort_id = None;
+    }
+    check_cohort(&st, &study, body.cohort_id.as_deref()).await?;
+    let mut tx = db::begin_write(&st.pool).await?;
+    let row = db::participants::update(&mut *tx, &study, &p, &body, clear_cohort)
+        .await
+        .map_err(|e| conflict(e, || "that participant code already exists in this study".into()))?
+        .ok_or_else(|| ApiError::not_found(format_args!("participant '{p}'")))?;
+    db::audit::append(
+        &mut *tx,
+        &auth.actor(),
+        "participant.update",
+        Some(&study),
+        Some(&p),
+        None,
+    )
+    .await?;
+    tx.commit().await?;
+    Ok(Json(row))
+}
+
+/// Deletes a participant without recordings (study admin).
+#[utoipa::path(delete, path = "/api/v1/studies/{study}/participants/{participant}", tag = "participants",
+    responses((status = 204), (status = 409, body = crate::error::Problem)))]
+pub async fn delete(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path((study, p)): Path<(String, String)>,
+) -> ApiResult<StatusCode> {
+    study_for(&st, &auth, &study, Role::Admin).await?;
+    let mut tx = db::begin_write(&st.pool).await?;
+    let deleted = db::participants::delete(&mut *tx, &study, &p).await.map_err(|e| {
+        if db::is_foreign_key_violation(&e) {
+            ApiError::Conflict(format!("participant '{p}' has recordings; delete them first"))
+        } else {
+            e.into()
+        }
+    })?;
+    if !deleted {
+        return Err(ApiError::not_found(format_args!("participant '{p}'")));
+    }
+    db::audit::append(
+        &mut *tx,
+        &auth.actor(),
+        "participant.delete",
+        Some(&study),
+        Some(&p),
+        None,
+    )
+    .await?;
+    tx.commit().await?;
+    Ok(StatusCode::NO_CONTENT)
+}

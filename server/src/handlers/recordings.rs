@@ -1,0 +1,475 @@
+//! Recording uploads (streamed), listing, re-analysis and the audited delete.
+
+use super::{Paged, study_for};
+use crate::analysis;
+use crate::app::AppState;
+use crate::auth::{Auth, Role};
+use crate::db::{self, jobs::Job, recordings::Recording};
+use crate::error::{ApiError, ApiResult};
+use crate::extract::{Json, Path, Query};
+use crate::storage::Staged;
+use axum::body::Body;
+use axum::extract::{Multipart, State};
+use axum::http::{HeaderMap, StatusCode};
+use rotometer_core::error::ReadError;
+use rotometer_core::mounting::MountingSpec;
+use rotometer_core::orientation::Method;
+use rotometer_core::pipeline::{AnalysisConfig, GyroBiasMode};
+use serde::{Deserialize, Serialize};
+
+/// Analysis options of an upload (query) or a re-analysis (JSON body).
+#[derive(Debug, Clone, Default, Deserialize, utoipa::IntoParams, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AnalysisOptions {
+    /// Device id (as registered in this study). Default: the device whose serial the file
+    /// reports, if any.
+    pub device: Option<String>,
+    /// `marg`, `imu`, `raw` or `mag`; default: MARG when the profile's magnetometer passed, else IMU.
+    pub method: Option<String>,
+    /// Madgwick gain; default the method's.
+    pub beta: Option<f64>,
+    /// `auto` or signed axes (`-z,y,x`); default the device's mounting.
+    pub mounting: Option<String>,
+    /// `auto` (default) or `off`.
+    pub gyro_bias: Option<String>,
+    /// File name to record (uploads; default none).
+    pub file_name: Option<String>,
+}
+
+/// The analysis configuration a job stores (without the profile, which is chosen at run time).
+pub fn build_config(opts: &AnalysisOptions, device_mounting: Option<&str>) -> ApiResult<AnalysisConfig> {
+    let mut c = AnalysisConfig::default();
+    if let Some(m) = opts.method.as_deref() {
+        c.method = Some(
+            m.parse::<Method>()
+                .map_err(|e| ApiError::bad_request(format!("method: {e}")))?,
+        );
+    }
+    if let Some(b) = opts.beta {
+        if !(b.is_finite() && b > 0.0) {
+            return Err(ApiError::bad_request("beta must be a positive number"));
+        }
+        c.beta = Some(b);
+    }
+    let mounting = opts.mounting.as_deref().or(device_mounting).unwrap_or("auto");
+    c.mounting = mounting
+        .parse::<MountingSpec>()
+        .map_err(|e| ApiError::bad_request(e.to_string()))?;
+    c.gyro_bias = match opts.gyro_bias.as_deref() {
+        None | Some("auto") => GyroBiasMode::Auto,
+        Some("off") => GyroBiasMode::Off,
+        Some(o) => {
+            return Err(ApiError::bad_request(format!(
+                "gyro_bias must be 'auto' or 'off', got '{o}'"
+            )));
+        }
+    };
+    Ok(c)
+}
+
+/// Answer of an upload: the recording and its analysis job.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct UploadResponse {
+    pub recording: Recording,
+    /// The analysis job (for a duplicate: the recording's newest job).
+    pub job: Option<Job>,
+    /// True when these bytes were already uploaded to this study (status 200).
+    pub duplicate: bool,
+}
+
+/// Maps a reader's rejection to 422 with every issue listed.
+pub fn read_error(e: ReadError) -> ApiError {
+    match e {
+        ReadError::Invalid { issues, .. } => {
+            let issues_copy = issues.clone();
+            let detail = ReadError::Invalid {
+                file: String::new(),
+                total: issues.len(),
+                issues,
+            };
+            let text = detail.to_string();
+            ApiError::Unprocessable {
+                detail: text.trim_start_matches(": ").to_string(),
+                issues: issues_copy,
+            }
+        }
+        other => ApiError::Unprocessable {
+            detail: other.to_string(),
+            issues: Vec::new(),
+        },
+    }
+}
+
+/// Deletes a just-committed object when no row refers to it (an upload that failed after the
+/// commit), so that no orphan file stays behind.
+pub async fn drop_if_orphan(st: &AppState, key: &str) {
+    match db::blobs::reference_count(&st.pool, key).await {
+        Ok(0) => {
+            if let Err(e) = st.store.delete(key).await {
+                tracing::warn!(key, error = %e, "removing an orphan object failed");
+            }
+        }
+        Ok(_) => {}
+        Err(e) => tracing::warn!(key, error = %e, "checking an object's references failed"),
+    }
+}
+
+/// Registers staged bytes as a recording of participant `p`, with its analysis job.
+async fn register(
+    st: &AppState,
+    auth: &Auth,
+    study: &str,
+    p: &str,
+    opts: &AnalysisOptions,
+    staged: Staged,
+) -> ApiResult<(StatusCode, Json<UploadResponse>)> {
+    let duplicate = |rec: Recording, job: Option<Job>| {
+        (
+            StatusCode::OK,
+            Json(UploadResponse {
+                recording: rec,
+                job,
+                duplicate: true,
+            }),
+        )
+    };
+    // Fast path for a duplicate: no parse, no write.
+    if let Some(rec) = db::recordings::find_by_sha256(&st.pool, study, &staged.sha256).await? {
+        let job = db::jobs::list_for_recording(&st.pool, &rec.id)
+            .await?
+            .into_iter()
+            .next();
+        return Ok(duplicate(rec, job));
+    }
+
+    // Check the whole file before anything is registered.
+    let path = staged.path().to_path_buf();
+    let name = opts.file_name.clone().unwrap_or_else(|| "upload".to_string());
+    let permit = st
+        .jobs
+        .cpu
+        .clone()
+        .acquire_owned()
+        .await
+        .map_err(|e| ApiError::Internal(e.into()))?;
+    let inspection = tokio::task::spawn_blocking(move || {
+        let r = analysis::inspect(&path, &name);
+        drop(permit);
+        r
+    })
+    .await
+    .map_err(|e| ApiError::Internal(anyhow::anyhow!("upload check panicked: {e}")))?
+    .map_err(read_error)?;
+
+    // The device: given, else the one whose serial the file reports.
+    let device = match opts.device.as_deref() {
+        Some(d) => Some(
+            db::devices::get(&st.pool, study, d)
+                .await?
+                .ok_or_else(|| ApiError::bad_request(format!("device '{d}' is not a device of this study")))?,
+        ),
+        None => match inspection.device_serial.as_deref() {
+            Some(serial) => db::devices::find_by_serial(&st.pool, study, serial).await?,
+            None => None,
+        },
+    };
+    let config = build_config(opts, device.as_ref().map(|d| d.mounting.as_str()))?;
+    let params_json = serde_json::to_string(&config).map_err(|e| ApiError::Internal(e.into()))?;
+    let method = config.method.map(|m| m.name().to_string());
+
+    let sha = staged.sha256.clone();
+    let size = staged.size as i64;
+    let committed = st.store.commit(staged).await?;
+    let outcome = async {
+        let mut tx = db::begin_write(&st.pool).await?;
+        // A concurrent identical upload may have registered it meanwhile.
+        if let Some(rec) = db::recordings::find_by_sha256(&mut *tx, study, &sha).await? {
+            let job = db::jobs::list_for_recording(&mut *tx, &rec.id)
+                .await?
+                .into_iter()
+                .next();
+            return Ok::<_, ApiError>(duplicate(rec, job));
+        }
+        let rec = db::recordings::insert(
+            &mut *tx,
+            &db::recordings::NewRecording {
+                study_id: study,
+                participant_id: p,
+                device_id: device.as_ref().map(|d| d.id.as_str()),
+                sha256: &sha,
+                size_bytes: size,
+                storage_key: &committed.key,
+                format: inspection.format.as_deref(),
+                file_name: opts.file_name.as_deref(),
+                start_time: inspection.start_time.as_deref(),
+                samples: Some(inspection.samples as i64),
+                duration_s: Some(inspection.duration_s),
+                device_serial: inspection.device_serial.as_deref(),
+                uploaded_by: Some(&auth.token_id),
+            },
+        )
+        .await?;
+        let job = db::jobs::insert(
+            &mut *tx,
+            &db::jobs::NewJob {
+                kind: db::jobs::KIND_ANALYZE,
+                study_id: study,
+                recording_id: Some(&rec.id),
+                device_id: rec.device_id.as_deref(),
+                input_key: None,
+                params_json: &params_json,
+                method: method.as_deref(),
+                algorithm_version: rotometer_core::report::ALGORITHM_VERSION,
+                max_attempts: st.config.job_max_attempts as i64,
+            },
+        )
+        .await?;
+        db::audit::append(
+            &mut *tx,
+            &auth.actor(),
+            "recording.upload",
+            Some(study),
+            Some(&rec.id),
+            Some(&serde_json::json!({"sha256": sha, "size_bytes": size, "participant_id": p, "job_id": job.id})),
+        )
+        .await?;
+        tx.commit().await?;
+        Ok((
+            StatusCode::CREATED,
+            Json(UploadResponse {
+                recording: rec,
+                job: Some(job),
+                duplicate: false,
+            }),
+        ))
+    }
+    .await;
+    match &outcome {
+        Ok((StatusCode::CREATED, _)) => st.jobs.wake(),
+        _ if committed.created => drop_if_orphan(st, &committed.key).await,
+        _ => {}
+    }
+    outcome
+}
+
+async fn participant_for_upload(st: &AppState, auth: &Auth, study: &str, p: &str) -> ApiResult<()> {
+    study_for(st, auth, study, Role::Uploader).await?;
+    db::participants::get(&st.pool, study, p)
+        .await?
+        .ok_or_else(|| ApiError::not_found(format_args!("participant '{p}'")))?;
+    Ok(())
+}
+
+/// Uploads a recording as the raw request body (streamed; any size up to the limit).
+/// 201 with the new recording and its job, or 200 with the existing one for identical bytes.
+#[utoipa::path(put, path = "/api/v1/studies/{study}/participants/{participant}/recordings", tag = "recordings",
+    params(AnalysisOptions), request_body(content = Vec<u8>, content_type = "application/octet-stream"),
+    responses((status = 201, body = UploadResponse), (status = 200, body = UploadResponse),
+        (status = 413, body = crate::error::Problem), (status = 422, body = crate::error::Problem)))]
+pub async fn upload_raw(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path((study, p)): Path<(String, String)>,
+    Query(opts): Query<AnalysisOptions>,
+    headers: HeaderMap,
+    body: Body,
+) -> ApiResult<(StatusCode, Json<UploadResponse>)> {
+    participant_for_upload(&st, &auth, &study, &p).await?;
+    build_config(&opts, None)?; // refuse bad options before receiving the body
+    let staged = crate::upload::stage_body(&st, &headers, body).await?;
+    register(&st, &auth, &study, &p, &opts, staged).await
+}
+
+/// Uploads a recording as `multipart/form-data` (field `file`; the dashboard's form). Options
+/// are query parameters as for PUT; the file name defaults to the part's file name.
+#[utoipa::path(post, path = "/api/v1/studies/{study}/participants/{participant}/recordings", tag = "recordings",
+    params(AnalysisOptions),
+    responses((status = 201, body = UploadResponse), (status = 200, body = UploadResponse)))]
+pub async fn upload_multipart(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path((study, p)): Path<(String, String)>,
+    Query(mut opts): Query<AnalysisOptions>,
+    headers: HeaderMap,
+    mut form: Multipart,
+) -> ApiResult<(StatusCode, Json<UploadResponse>)> {
+    participant_for_upload(&st, &auth, &study, &p).await?;
+    build_config(&opts, None)?;
+    crate::upload::check_declared_length(&headers, st.config.max_upload_bytes)?;
+    let digest = crate::upload::client_digest(&headers)?;
+    while let Some(field) = form
+        .next_field()
+        .await
+        .map_err(|e| ApiError::bad_request(e.body_text()))?
+    {
+        if field.name() != Some("file") {
+            continue;
+        }
+        if opts.file_name.is_none() {
+            opts.file_name = field.file_name().map(str::to_string);
+        }
+        let staged = crate::upload::stage_stream(&st, field, digest.as_deref()).await?;
+        return register(&st, &auth, &study, &p, &opts, staged).await;
+    }
+    Err(ApiError::bad_request("the form has no 'file' field"))
+}
+
+/// Filters of the recording list.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+pub struct ListQuery {
+    pub participant: Option<String>,
+    pub cohort: Option<String>,
+    /// Start time (or upload time) at or after this instant (RFC 3339 or a date).
+    pub from: Option<String>,
+    /// …and before this one.
+    pub to: Option<String>,
+    pub limit: Option<i64>,
+    pub offset: Option<i64>,
+}
+
+#[utoipa::path(get, path = "/api/v1/studies/{study}/recordings", tag = "recordings", params(ListQuery),
+    responses((status = 200, body = Paged<Recording>)))]
+pub async fn list(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(study): Path<String>,
+    Query(q): Query<ListQuery>,
+) -> ApiResult<Json<Paged<Recording>>> {
+    study_for(&st, &auth, &study, Role::Viewer).await?;
+    let page = super::PageQuery {
+        limit: q.limit,
+        offset: q.offset,
+    }
+    .page()?;
+    let norm = |v: &Option<String>, name: &str| -> ApiResult<Option<String>> {
+        v.as_deref()
+            .map(|s| {
+                crate::timeutil::normalize(s)
+                    .ok_or_else(|| ApiError::bad_request(format!("{name}: '{s}' is not a date or RFC 3339 instant")))
+            })
+            .transpose()
+    };
+    let from = norm(&q.from, "from")?;
+    let to = norm(&q.to, "to")?;
+    let f = db::recordings::RecordingFilter {
+        participant_id: q.participant.as_deref(),
+        cohort_id: q.cohort.as_deref(),
+        from: from.as_deref(),
+        to: to.as_deref(),
+    };
+    Ok(Json(Paged::new(
+        db::recordings::list(&st.pool, &study, &f, page).await?,
+        page,
+    )))
+}
+
+/// Loads a recording addressed without its study, checking the caller's role in its study.
+pub async fn recording_for(st: &AppState, auth: &Auth, rec: &str, min: Role) -> ApiResult<Recording> {
+    let r = db::recordings::get_any(&st.pool, rec)
+        .await?
+        .ok_or_else(|| ApiError::not_found(format_args!("recording '{rec}'")))?;
+    auth.require(&r.study_id, min).map_err(|e| match e {
+        ApiError::NotFound(_) => ApiError::not_found(format_args!("recording '{rec}'")),
+        other => other,
+    })?;
+    Ok(r)
+}
+
+#[utoipa::path(get, path = "/api/v1/recordings/{recording}", tag = "recordings",
+    responses((status = 200, body = Recording)))]
+pub async fn get(State(st): State<AppState>, auth: Auth, Path(rec): Path<String>) -> ApiResult<Json<Recording>> {
+    Ok(Json(recording_for(&st, &auth, &rec, Role::Viewer).await?))
+}
+
+/// Jobs of a recording, newest first.
+#[utoipa::path(get, path = "/api/v1/recordings/{recording}/jobs", tag = "recordings",
+    responses((status = 200, body = Vec<Job>)))]
+pub async fn jobs(State(st): State<AppState>, auth: Auth, Path(rec): Path<String>) -> ApiResult<Json<Vec<Job>>> {
+    recording_for(&st, &auth, &rec, Role::Viewer).await?;
+    Ok(Json(db::jobs::list_for_recording(&st.pool, &rec).await?))
+}
+
+/// Re-analyses a recording with other options: a new job and, when it succeeds, a new result
+/// (earlier results are kept).
+#[utoipa::path(post, path = "/api/v1/recordings/{recording}/analyses", tag = "recordings", request_body = AnalysisOptions,
+    responses((status = 201, body = Job)))]
+pub async fn reanalyze(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(rec): Path<String>,
+    Json(opts): Json<AnalysisOptions>,
+) -> ApiResult<(StatusCode, Json<Job>)> {
+    let r = recording_for(&st, &auth, &rec, Role::Uploader).await?;
+    if opts.device.is_some() || opts.file_name.is_some() {
+        return Err(ApiError::bad_request(
+            "a re-analysis takes method, beta, mounting and gyro_bias only",
+        ));
+    }
+    let device = match &r.device_id {
+        Some(d) => db::devices::get_any(&st.pool, d).await?,
+        None => None,
+    };
+    let config = build_config(&opts, device.as_ref().map(|d| d.mounting.as_str()))?;
+    let params_json = serde_json::to_string(&config).map_err(|e| ApiError::Internal(e.into()))?;
+    let method = config.method.map(|m| m.name().to_string());
+    let mut tx = db::begin_write(&st.pool).await?;
+    let job = db::jobs::insert(
+        &mut *tx,
+        &db::jobs::NewJob {
+            kind: db::jobs::KIND_ANALYZE,
+            study_id: &r.study_id,
+            recording_id: Some(&r.id),
+            device_id: r.device_id.as_deref(),
+            input_key: None,
+            params_json: &params_json,
+            method: method.as_deref(),
+            algorithm_version: rotometer_core::report::ALGORITHM_VERSION,
+            max_attempts: st.config.job_max_attempts as i64,
+        },
+    )
+    .await?;
+    db::audit::append(
+        &mut *tx,
+        &auth.actor(),
+        "recording.reanalyze",
+        Some(&r.study_id),
+        Some(&r.id),
+        Some(&serde_json::json!({"job_id": job.id})),
+    )
+    .await?;
+    tx.commit().await?;
+    st.jobs.wake();
+    Ok((StatusCode::CREATED, Json(job)))
+}
+
+/// Deletes a recording with its jobs and results (study admin; audited). The stored file is
+/// removed when no other study's recording uses the same bytes.
+#[utoipa::path(delete, path = "/api/v1/recordings/{recording}", tag = "recordings",
+    responses((status = 204), (status = 403, body = crate::error::Problem)))]
+pub async fn delete(State(st): State<AppState>, auth: Auth, Path(rec): Path<String>) -> ApiResult<StatusCode> {
+    let r = recording_for(&st, &auth, &rec, Role::Admin).await?;
+    let heading_keys: Vec<String> = db::results::list_for_recording(&st.pool, &rec)
+        .await?
+        .into_iter()
+        .map(|x| x.heading_key)
+        .collect();
+    let mut tx = db::begin_write(&st.pool).await?;
+    if !db::recordings::delete(&mut *tx, &rec).await? {
+        return Err(ApiError::not_found(format_args!("recording '{rec}'")));
+    }
+    db::audit::append(
+        &mut *tx,
+        &auth.actor(),
+        "recording.delete",
+        Some(&r.study_id),
+        Some(&rec),
+        Some(&serde_json::json!({"sha256": r.sha256, "participant_id": r.participant_id})),
+    )
+    .await?;
+    tx.commit().await?;
+    drop_if_orphan(&st, &r.storage_key).await;
+    for k in heading_keys {
+        drop_if_orphan(&st, &k).await;
+    }
+    Ok(StatusCode::NO_CONTENT)
+}

@@ -1,0 +1,89 @@
+//! `/api/v1/recordings/{rec}/result(s)` and the heading series.
+
+use super::recordings::recording_for;
+use crate::app::AppState;
+use crate::auth::{Auth, Role};
+use crate::db::{self, results::ResultRow};
+use crate::error::{ApiError, ApiResult};
+use crate::extract::{Json, Path, Query};
+use axum::extract::State;
+use serde::Deserialize;
+
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+pub struct ResultQuery {
+    /// A specific result id (default: the newest result of the recording).
+    pub result: Option<String>,
+}
+
+async fn pick(st: &AppState, rec: &str, q: &ResultQuery) -> ApiResult<ResultRow> {
+    let r = match &q.result {
+        Some(id) => db::results::get(&st.pool, id).await?.filter(|r| r.recording_id == rec),
+        None => db::results::latest_for_recording(&st.pool, rec).await?,
+    };
+    r.ok_or_else(|| ApiError::not_found(format_args!("result of recording '{rec}'")))
+}
+
+/// The `rotometer analyze --json` document of a recording (heading series included), plus a
+/// `provenance` object: result, job, recording, file hash, algorithm version, parameters and
+/// the calibration profile used (with its warning).
+#[utoipa::path(get, path = "/api/v1/recordings/{recording}/result", tag = "results", params(ResultQuery),
+    responses((status = 200, body = Object), (status = 404, body = crate::error::Problem)))]
+pub async fn get(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(rec): Path<String>,
+    Query(q): Query<ResultQuery>,
+) -> ApiResult<Json<serde_json::Value>> {
+    let recording = recording_for(&st, &auth, &rec, Role::Viewer).await?;
+    let row = pick(&st, &rec, &q).await?;
+    let mut doc: serde_json::Value =
+        serde_json::from_str(&row.report_json).map_err(|e| ApiError::Internal(e.into()))?;
+    let heading: serde_json::Value =
+        serde_json::from_slice(&st.store.read(&row.heading_key).await?).map_err(|e| ApiError::Internal(e.into()))?;
+    let params: serde_json::Value = serde_json::from_str(&row.params_json).unwrap_or_default();
+    if let Some(obj) = doc.as_object_mut() {
+        obj.insert("heading".into(), heading);
+        obj.insert(
+            "provenance".into(),
+            serde_json::json!({
+                "result_id": row.id,
+                "job_id": row.job_id,
+                "recording_id": row.recording_id,
+                "study_id": row.study_id,
+                "participant_id": row.participant_id,
+                "sha256": recording.sha256,
+                "algorithm_version": row.algorithm_version,
+                "method": row.method,
+                "params": params,
+                "calibration_profile_id": row.calibration_profile_id,
+                "calibration_warning": row.calibration_warning,
+                "created_at": row.created_at,
+            }),
+        );
+    }
+    Ok(Json(doc))
+}
+
+/// Every result of a recording, newest first (provenance only).
+#[utoipa::path(get, path = "/api/v1/recordings/{recording}/results", tag = "results",
+    responses((status = 200, body = Vec<ResultRow>)))]
+pub async fn list(State(st): State<AppState>, auth: Auth, Path(rec): Path<String>) -> ApiResult<Json<Vec<ResultRow>>> {
+    recording_for(&st, &auth, &rec, Role::Viewer).await?;
+    Ok(Json(db::results::list_for_recording(&st.pool, &rec).await?))
+}
+
+/// The decimated heading series of a result: `{t0_s, rate_hz, deg: […]}` (positive = left).
+#[utoipa::path(get, path = "/api/v1/recordings/{recording}/heading", tag = "results", params(ResultQuery),
+    responses((status = 200, body = Object)))]
+pub async fn heading(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(rec): Path<String>,
+    Query(q): Query<ResultQuery>,
+) -> ApiResult<Json<serde_json::Value>> {
+    recording_for(&st, &auth, &rec, Role::Viewer).await?;
+    let row = pick(&st, &rec, &q).await?;
+    let v =
+        serde_json::from_slice(&st.store.read(&row.heading_key).await?).map_err(|e| ApiError::Internal(e.into()))?;
+    Ok(Json(v))
+}

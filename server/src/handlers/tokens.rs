@@ -1,0 +1,207 @@
+//! Tokens: `/api/v1/tokens` (server admin), `/api/v1/studies/{study}/tokens` (study admin),
+//! `/api/v1/me`. A new token's secret is in the creation response only.
+
+use super::study_for;
+use crate::app::AppState;
+use crate::auth::{self, Auth, Role};
+use crate::db::{
+    self,
+    tokens::{RoleRow, TokenRow},
+};
+use crate::error::{ApiError, ApiResult};
+use crate::extract::{Json, Path};
+use axum::extract::State;
+use axum::http::StatusCode;
+use serde::{Deserialize, Serialize};
+
+/// A role grant in a token request.
+#[derive(Debug, Clone, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Grant {
+    pub study_id: String,
+    pub role: Role,
+}
+
+/// Body of `POST /tokens` (server admin).
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct NewToken {
+    pub label: Option<String>,
+    #[serde(default)]
+    pub server_admin: bool,
+    #[serde(default)]
+    pub roles: Vec<Grant>,
+}
+
+/// Body of `POST /studies/{study}/tokens` (study admin).
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct NewStudyToken {
+    pub label: Option<String>,
+    pub role: Role,
+}
+
+/// A created token: `token` is the secret, shown this once.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct CreatedToken {
+    pub id: String,
+    pub token: String,
+    pub label: Option<String>,
+    pub server_admin: bool,
+    pub roles: Vec<RoleRow>,
+}
+
+/// A token as listed (no secret).
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct TokenView {
+    #[serde(flatten)]
+    pub token: TokenRow,
+    pub roles: Vec<RoleRow>,
+}
+
+async fn created(st: &AppState, row: TokenRow, secret: String) -> ApiResult<CreatedToken> {
+    let roles = db::tokens::roles(&st.pool, &row.id).await?;
+    Ok(CreatedToken {
+        id: row.id,
+        token: secret,
+        label: row.label,
+        server_admin: row.server_admin,
+        roles,
+    })
+}
+
+#[utoipa::path(post, path = "/api/v1/tokens", tag = "tokens", request_body = NewToken,
+    responses((status = 201, body = CreatedToken), (status = 403, body = crate::error::Problem)))]
+pub async fn create(
+    State(st): State<AppState>,
+    auth: Auth,
+    Json(body): Json<NewToken>,
+) -> ApiResult<(StatusCode, Json<CreatedToken>)> {
+    auth.require_server_admin()?;
+    for g in &body.roles {
+        if db::studies::get(&st.pool, &g.study_id).await?.is_none() {
+            return Err(ApiError::bad_request(format!("study '{}' does not exist", g.study_id)));
+        }
+    }
+    let grants: Vec<(String, Role)> = body.roles.iter().map(|g| (g.study_id.clone(), g.role)).collect();
+    let mut tx = db::begin_write(&st.pool).await?;
+    let (row, secret) = auth::create_token(
+        &mut tx,
+        body.label.as_deref(),
+        body.server_admin,
+        &grants,
+        Some(&auth.token_id),
+    )
+    .await?;
+    db::audit::append(&mut *tx, &auth.actor(), "token.create", None, Some(&row.id), Some(&serde_json::json!({"server_admin": body.server_admin, "studies": grants.iter().map(|g| &g.0).collect::<Vec<_>>()}))).await?;
+    for (study, role) in &grants {
+        db::audit::append(
+            &mut *tx,
+            &auth.actor(),
+            "token.grant",
+            Some(study),
+            Some(&row.id),
+            Some(&serde_json::json!({"role": role.as_str()})),
+        )
+        .await?;
+    }
+    tx.commit().await?;
+    Ok((StatusCode::CREATED, Json(created(&st, row, secret).await?)))
+}
+
+#[utoipa::path(post, path = "/api/v1/studies/{study}/tokens", tag = "tokens", request_body = NewStudyToken,
+    responses((status = 201, body = CreatedToken)))]
+pub async fn create_for_study(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(study): Path<String>,
+    Json(body): Json<NewStudyToken>,
+) -> ApiResult<(StatusCode, Json<CreatedToken>)> {
+    study_for(&st, &auth, &study, Role::Admin).await?;
+    let mut tx = db::begin_write(&st.pool).await?;
+    let (row, secret) = auth::create_token(
+        &mut tx,
+        body.label.as_deref(),
+        false,
+        &[(study.clone(), body.role)],
+        Some(&auth.token_id),
+    )
+    .await?;
+    db::audit::append(
+        &mut *tx,
+        &auth.actor(),
+        "token.create",
+        Some(&study),
+        Some(&row.id),
+        Some(&serde_json::json!({"role": body.role.as_str()})),
+    )
+    .await?;
+    tx.commit().await?;
+    Ok((StatusCode::CREATED, Json(created(&st, row, secret).await?)))
+}
+
+#[utoipa::path(get, path = "/api/v1/studies/{study}/tokens", tag = "tokens",
+    responses((status = 200, body = Vec<TokenView>)))]
+pub async fn list_for_study(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(study): Path<String>,
+) -> ApiResult<Json<Vec<TokenView>>> {
+    study_for(&st, &auth, &study, Role::Admin).await?;
+    let mut out = Vec::new();
+    for t in db::tokens::list_for_study(&st.pool, &study).await? {
+        let roles = db::tokens::roles(&st.pool, &t.id).await?;
+        out.push(TokenView { token: t, roles });
+    }
+    Ok(Json(out))
+}
+
+/// Revokes a token. Server admins may revoke any; a study admin may revoke tokens whose roles
+/// are all in studies they administer.
+#[utoipa::path(delete, path = "/api/v1/tokens/{token}", tag = "tokens",
+    responses((status = 204), (status = 404, body = crate::error::Problem)))]
+pub async fn revoke(State(st): State<AppState>, auth: Auth, Path(id): Path<String>) -> ApiResult<StatusCode> {
+    let t = db::tokens::get(&st.pool, &id)
+        .await?
+        .ok_or_else(|| ApiError::not_found(format_args!("token '{id}'")))?;
+    let roles = db::tokens::roles(&st.pool, &id).await?;
+    if !auth.server_admin {
+        let all_mine = !t.server_admin
+            && !roles.is_empty()
+            && roles.iter().all(|r| auth.role_in(&r.study_id) == Some(Role::Admin));
+        if !all_mine {
+            return Err(ApiError::not_found(format_args!("token '{id}'")));
+        }
+    }
+    let mut tx = db::begin_write(&st.pool).await?;
+    db::tokens::revoke(&mut *tx, &id).await?;
+    db::audit::append(
+        &mut *tx,
+        &auth.actor(),
+        "token.revoke",
+        roles.first().map(|r| r.study_id.as_str()),
+        Some(&id),
+        None,
+    )
+    .await?;
+    tx.commit().await?;
+    Ok(StatusCode::NO_CONTENT)
+}
+
+/// Who am I: the calling token and its roles.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct Me {
+    pub token_id: String,
+    pub server_admin: bool,
+    pub roles: Vec<RoleRow>,
+}
+
+#[utoipa::path(get, path = "/api/v1/me", tag = "tokens", responses((status = 200, body = Me)))]
+pub async fn me(State(st): State<AppState>, auth: Auth) -> ApiResult<Json<Me>> {
+    let roles = db::tokens::roles(&st.pool, &auth.token_id).await?;
+    Ok(Json(Me {
+        token_id: auth.token_id,
+        server_admin: auth.server_admin,
+        roles,
+    }))
+}

@@ -1,0 +1,276 @@
+//! The file store: write-once objects addressed by the SHA-256 of their bytes.
+//!
+//! Everything goes through the [`BlobStore`] trait so an object store can replace the local
+//! disk without touching handlers. Uploads are always *staged* in a local temporary file first
+//! ([`StagingWriter`] hashes on the way, memory stays bounded by one chunk), validated there, and
+//! only then committed; a rejected upload never becomes an object.
+//!
+//! Local layout: `<data>/blobs/ab/cd/abcd…` (read-only files), `<data>/tmp/` for staging.
+
+use async_trait::async_trait;
+use sha2::{Digest, Sha256};
+use std::io;
+use std::path::{Path, PathBuf};
+use tokio::io::AsyncWriteExt;
+
+/// Bytes buffered by the staging writer before they go to the file.
+pub const STAGING_BUFFER_BYTES: usize = 1024 * 1024;
+
+/// A committed object.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Committed {
+    /// The object's key (= SHA-256 hex).
+    pub key: String,
+    /// False when an identical object already existed (nothing was written).
+    pub created: bool,
+}
+
+/// Bytes received and hashed, waiting in a local temporary file.
+#[derive(Debug)]
+pub struct Staged {
+    pub sha256: String,
+    pub size: u64,
+    /// Deleted when dropped unless committed.
+    pub file: tempfile::TempPath,
+}
+
+impl Staged {
+    pub fn path(&self) -> &Path {
+        &self.file
+    }
+}
+
+/// Receives an upload chunk by chunk into a staging file, hashing on the way.
+#[derive(Debug)]
+pub struct StagingWriter {
+    file: tokio::io::BufWriter<tokio::fs::File>,
+    path: tempfile::TempPath,
+    hasher: Sha256,
+    size: u64,
+}
+
+impl StagingWriter {
+    /// A new staging file in `dir`.
+    pub async fn new(dir: &Path) -> io::Result<Self> {
+        let dir = dir.to_path_buf();
+        let tmp = tokio::task::spawn_blocking(move || tempfile::Builder::new().prefix("upload-").tempfile_in(dir))
+            .await
+            .map_err(io::Error::other)??;
+        let (std_file, path) = tmp.into_parts();
+        Ok(Self {
+            file: tokio::io::BufWriter::with_capacity(STAGING_BUFFER_BYTES, tokio::fs::File::from_std(std_file)),
+            path,
+            hasher: Sha256::new(),
+            size: 0,
+        })
+    }
+
+    pub async fn write(&mut self, chunk: &[u8]) -> io::Result<()> {
+        self.hasher.update(chunk);
+        self.size += chunk.len() as u64;
+        self.file.write_all(chunk).await
+    }
+
+    /// Bytes received so far.
+    pub fn size(&self) -> u64 {
+        self.size
+    }
+
+    /// Flushes and syncs the file; returns what was received.
+    pub async fn finish(mut self) -> io::Result<Staged> {
+        self.file.flush().await?;
+        let file = self.file.into_inner();
+        file.sync_all().await?;
+        drop(file);
+        Ok(Staged {
+            sha256: hex::encode(self.hasher.finalize()),
+            size: self.size,
+            file: self.path,
+        })
+    }
+}
+
+/// Where objects live. Keys are SHA-256 hex strings.
+#[async_trait]
+pub trait BlobStore: Send + Sync + std::fmt::Debug {
+    /// Directory for staging files (always local: uploads are validated there).
+    fn staging_dir(&self) -> &Path;
+    /// Makes a staged file an object (no-op if an identical one exists). Write-once.
+    async fn commit(&self, staged: Staged) -> io::Result<Committed>;
+    /// Stores small bytes (result heading series).
+    async fn put_bytes(&self, bytes: Vec<u8>) -> io::Result<Committed>;
+    /// A local file with the object's bytes (readers and the analysis need a file).
+    async fn local_path(&self, key: &str) -> io::Result<PathBuf>;
+    async fn read(&self, key: &str) -> io::Result<Vec<u8>>;
+    async fn exists(&self, key: &str) -> io::Result<bool>;
+    async fn delete(&self, key: &str) -> io::Result<()>;
+    /// Every key (start-up garbage collection of objects no row refers to).
+    async fn list_keys(&self) -> io::Result<Vec<String>>;
+}
+
+/// The local-disk store.
+#[derive(Debug)]
+pub struct LocalStore {
+    root: PathBuf,
+    staging: PathBuf,
+}
+
+impl LocalStore {
+    /// Opens (creating) the store under `data_dir`, deleting staging files left by a crash.
+    pub fn open(data_dir: &Path) -> io::Result<Self> {
+        let root = data_dir.join("blobs");
+        let staging = data_dir.join("tmp");
+        std::fs::create_dir_all(&root)?;
+        std::fs::create_dir_all(&staging)?;
+        for entry in std::fs::read_dir(&staging)? {
+            let entry = entry?;
+            if entry.file_type()?.is_file() {
+                let _ = std::fs::remove_file(entry.path());
+            }
+        }
+        Ok(Self { root, staging })
+    }
+
+    fn path_of(&self, key: &str) -> io::Result<PathBuf> {
+        if key.len() != 64 || !key.bytes().all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase()) {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("bad object key '{key}'"),
+            ));
+        }
+        Ok(self.root.join(&key[0..2]).join(&key[2..4]).join(key))
+    }
+}
+
+/// Moves a synced staging file into place, read-only; keeps an existing identical object.
+fn place(src: &Path, dst: &Path) -> io::Result<bool> {
+    if dst.exists() {
+        return Ok(false);
+    }
+    let dir = dst.parent().expect("object paths have a parent");
+    std::fs::create_dir_all(dir)?;
+    std::fs::rename(src, dst)?;
+    let mut perms = std::fs::metadata(dst)?.permissions();
+    perms.set_readonly(true);
+    std::fs::set_permissions(dst, perms)?;
+    // Make the rename durable.
+    std::fs::File::open(dir)?.sync_all()?;
+    Ok(true)
+}
+
+#[async_trait]
+impl BlobStore for LocalStore {
+    fn staging_dir(&self) -> &Path {
+        &self.staging
+    }
+
+    async fn commit(&self, staged: Staged) -> io::Result<Committed> {
+        let dst = self.path_of(&staged.sha256)?;
+        let key = staged.sha256.clone();
+        let created = tokio::task::spawn_blocking(move || {
+            let created = place(&staged.file, &dst)?;
+            if created {
+                // The file was moved: forget the temp path without deleting.
+                let _ = staged.file.keep();
+            }
+            Ok::<_, io::Error>(created)
+        })
+        .await
+        .map_err(io::Error::other)??;
+        Ok(Committed { key, created })
+    }
+
+    async fn put_bytes(&self, bytes: Vec<u8>) -> io::Result<Committed> {
+        let mut w = StagingWriter::new(&self.staging).await?;
+        w.write(&bytes).await?;
+        let staged = w.finish().await?;
+        self.commit(staged).await
+    }
+
+    async fn local_path(&self, key: &str) -> io::Result<PathBuf> {
+        let p = self.path_of(key)?;
+        if tokio::fs::try_exists(&p).await? {
+            Ok(p)
+        } else {
+            Err(io::Error::new(
+                io::ErrorKind::NotFound,
+                format!("object {key} is missing"),
+            ))
+        }
+    }
+
+    async fn read(&self, key: &str) -> io::Result<Vec<u8>> {
+        tokio::fs::read(self.path_of(key)?).await
+    }
+
+    async fn exists(&self, key: &str) -> io::Result<bool> {
+        tokio::fs::try_exists(self.path_of(key)?).await
+    }
+
+    async fn delete(&self, key: &str) -> io::Result<()> {
+        match tokio::fs::remove_file(self.path_of(key)?).await {
+            Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+            r => r,
+        }
+    }
+
+    async fn list_keys(&self) -> io::Result<Vec<String>> {
+        let root = self.root.clone();
+        tokio::task::spawn_blocking(move || {
+            let mut keys = Vec::new();
+            for a in std::fs::read_dir(&root)? {
+                let a = a?;
+                if !a.file_type()?.is_dir() {
+                    continue;
+                }
+                for b in std::fs::read_dir(a.path())? {
+                    let b = b?;
+                    if !b.file_type()?.is_dir() {
+                        continue;
+                    }
+                    for f in std::fs::read_dir(b.path())? {
+                        let f = f?;
+                        if let Some(name) = f.file_name().to_str() {
+                            keys.push(name.to_string());
+                        }
+                    }
+                }
+            }
+            Ok(keys)
+        })
+        .await
+        .map_err(io::Error::other)?
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[tokio::test]
+    async fn identical_bytes_are_one_object_and_objects_are_read_only() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = LocalStore::open(dir.path()).unwrap();
+        let a = store.put_bytes(b"hello".to_vec()).await.unwrap();
+        let b = store.put_bytes(b"hello".to_vec()).await.unwrap();
+        assert_eq!(
+            a.key,
+            "2cf24dba5fb0a30e26e83b2ac5b9e29e1b161e5c1fa7425e73043362938b9824"
+        );
+        assert!(a.created);
+        assert!(!b.created);
+        assert_eq!(store.list_keys().await.unwrap(), vec![a.key.clone()]);
+        let p = store.local_path(&a.key).await.unwrap();
+        assert!(std::fs::metadata(&p).unwrap().permissions().readonly());
+        // The second staging file was removed, not left behind.
+        assert_eq!(std::fs::read_dir(store.staging_dir()).unwrap().count(), 0);
+        assert_eq!(store.read(&a.key).await.unwrap(), b"hello");
+    }
+
+    #[tokio::test]
+    async fn bad_keys_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = LocalStore::open(dir.path()).unwrap();
+        assert!(store.read("../../etc/passwd").await.is_err());
+    }
+}

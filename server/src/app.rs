@@ -2,7 +2,8 @@
 
 use crate::config::ServerConfig;
 use crate::handlers::{
-    calibrations, cohorts, devices, health, jobs, participants, recordings, results, studies, tokens,
+    calibrations, cohorts, devices, exports, health, jobs, participants, recordings, results, studies, summaries,
+    tokens,
 };
 use crate::jobs::JobQueue;
 use crate::storage::{BlobStore, LocalStore};
@@ -140,6 +141,17 @@ pub fn router(state: AppState) -> Router {
         .route("/api/v1/recordings/{recording}/results", get(results::list))
         .route("/api/v1/recordings/{recording}/heading", get(results::heading))
         .route("/api/v1/jobs/{job}", get(jobs::get))
+        .route(
+            "/api/v1/studies/{study}/participants/{participant}/summary",
+            get(summaries::participant),
+        )
+        .route(
+            "/api/v1/studies/{study}/cohorts/{cohort}/summary",
+            get(summaries::cohort),
+        )
+        .route("/api/v1/studies/{study}/compare", get(summaries::compare))
+        .route("/api/v1/studies/{study}/export/turns.csv", get(exports::turns))
+        .route("/api/v1/studies/{study}/export/summary.csv", get(exports::summary))
         .route("/api/openapi.json", get(crate::openapi::document))
         .route("/healthz", get(health::healthz))
         .layer(DefaultBodyLimit::max(cfg.max_json_bytes))

@@ -23,6 +23,8 @@ use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
         recordings::jobs, recordings::reanalyze, recordings::delete,
         results::get, results::list, results::heading,
         jobs::get, jobs::list,
+        summaries::participant, summaries::cohort, summaries::compare,
+        exports::turns, exports::summary,
     ),
     components(schemas(crate::error::Problem))
 )]

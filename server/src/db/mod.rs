@@ -18,6 +18,7 @@ pub mod participants;
 pub mod recordings;
 pub mod results;
 pub mod studies;
+pub mod summaries;
 pub mod tokens;
 
 use anyhow::Context;

@@ -4,12 +4,14 @@
 pub mod calibrations;
 pub mod cohorts;
 pub mod devices;
+pub mod exports;
 pub mod health;
 pub mod jobs;
 pub mod participants;
 pub mod recordings;
 pub mod results;
 pub mod studies;
+pub mod summaries;
 pub mod tokens;
 
 use crate::app::AppState;

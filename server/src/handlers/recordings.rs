@@ -30,7 +30,7 @@ pub struct AnalysisOptions {
     pub beta: Option<f64>,
     /// `auto` or signed axes (`-z,y,x`); default the device's mounting.
     pub mounting: Option<String>,
-    /// `auto` (default) or `off`.
+    /// `auto` or `off`; default auto (off for the `raw` method).
     pub gyro_bias: Option<String>,
     /// File name to record (uploads; default none).
     pub file_name: Option<String>,
@@ -56,8 +56,9 @@ pub fn build_config(opts: &AnalysisOptions, device_mounting: Option<&str>) -> Ap
         .parse::<MountingSpec>()
         .map_err(|e| ApiError::bad_request(e.to_string()))?;
     c.gyro_bias = match opts.gyro_bias.as_deref() {
-        None | Some("auto") => GyroBiasMode::Auto,
-        Some("off") => GyroBiasMode::Off,
+        None => None,
+        Some("auto") => Some(GyroBiasMode::Auto),
+        Some("off") => Some(GyroBiasMode::Off),
         Some(o) => {
             return Err(ApiError::bad_request(format!(
                 "gyro_bias must be 'auto' or 'off', got '{o}'"

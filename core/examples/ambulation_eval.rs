@@ -68,10 +68,9 @@ fn main() {
     );
 }
 
-/// The AX3 walk of 610 steps (converter output; the CWA reader path is the same samples).
-#[allow(dead_code)]
+/// The AX3 walk of 610 steps, read by the CWA reader.
 fn ax3_610() {
-    let (samples, m) = mobilised::load_610_steps_convert_csv();
+    let (samples, m) = mobilised::load_610_steps_cwa();
     let segs = detect_segments(&samples, AmbulationParams::default()).expect("valid");
     let steps: u64 = segs.iter().map(|s| s.steps).sum();
     let walking: f64 = segs.iter().map(|s| s.duration_s()).sum();

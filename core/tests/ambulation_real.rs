@@ -67,14 +67,26 @@ fn segments_agree_with_the_indip_reference_bouts() {
     assert!(matched >= MIN_MATCHED_BOUTS, "{matched} bouts matched");
 }
 
-/// The AX3 file (accelerometer only, placement unknown) read through OpenMovement's converter
-/// output. The walk is found (its two long blocks, ≈ 40–200 s and 395–562 s), and the steps
-/// detected are within 5 % of the 610 taken (measured 619, of which 603 in the two blocks and
+/// The AX3 file (accelerometer only, placement unknown), read by the product's CWA reader (and,
+/// as a cross-check, from OpenMovement's converter output: the same segments within a sample). The walk is found (its two long blocks, ≈ 40–200 s and 395–562 s), and the steps
+/// detected are within 5 % of the 610 taken (measured 623 (619 from the converter), 607 in the two blocks and
 /// 16 in two short bouts before them; docs/ambulation.md).
 #[test]
 fn the_610_step_ax3_walk_is_found() {
-    let (samples, _m) = mobilised::load_610_steps_convert_csv();
+    let (samples, _m) = mobilised::load_610_steps_cwa();
     let segs = detect_segments(&samples, AmbulationParams::default()).unwrap();
+    let (conv, _) = mobilised::load_610_steps_convert_csv();
+    let conv_segs = detect_segments(&conv, AmbulationParams::default()).unwrap();
+    assert_eq!(segs.len(), conv_segs.len(), "{segs:?}\nvs converter {conv_segs:?}");
+    for (a, b) in segs.iter().zip(&conv_segs) {
+        assert!(
+            (a.start_s - b.start_s).abs() < 0.05 && (a.end_s - b.end_s).abs() < 0.05,
+            "{a:?} vs {b:?}"
+        );
+        // The reader places samples by the sector's fractional timestamp, the converter does not
+        // (and prints ms): bins differ slightly, a step or two may fall either way.
+        assert!(a.steps.abs_diff(b.steps) <= 3, "{a:?} vs {b:?}");
+    }
     let walking_s: f64 = segs.iter().map(|s| s.duration_s()).sum();
     let steps: u64 = segs.iter().map(|s| s.steps).sum();
     println!("walking {walking_s:.1} s, {steps} steps detected (610 taken)");

@@ -115,3 +115,20 @@ pub fn load_610_steps_convert_csv() -> (Vec<Sample>, Mounting) {
     let m = rotometer_core::mounting::detect_vertical(mean);
     (raw.iter().map(|s| m.apply(s)).collect(), m)
 }
+
+/// The AX3 walk of 610 steps read from the `.cwa` file by the product's reader, rotated like
+/// [`load_610_steps_convert_csv`].
+pub fn load_610_steps_cwa() -> (Vec<Sample>, Mounting) {
+    let path = data_dir().join("axivity/example-610-steps.cwa");
+    let mut src = rotometer_core::formats::open_path(&path, None).unwrap_or_else(|e| panic!("{e}"));
+    let raw = rotometer_core::source::read_all(&mut src).unwrap_or_else(|e| panic!("{e}"));
+    let n = raw.len() as f64;
+    let mut mean = [0.0; 3];
+    for s in &raw {
+        for k in 0..3 {
+            mean[k] += s.acc_g[k] / n;
+        }
+    }
+    let m = rotometer_core::mounting::detect_vertical(mean);
+    (raw.iter().map(|s| m.apply(s)).collect(), m)
+}

@@ -67,10 +67,11 @@ fn segments_agree_with_the_indip_reference_bouts() {
     assert!(matched >= MIN_MATCHED_BOUTS, "{matched} bouts matched");
 }
 
-/// The AX3 file (accelerometer only, placement unknown), read by the product's CWA reader (and,
-/// as a cross-check, from OpenMovement's converter output: the same segments within a sample). The walk is found (its two long blocks, ≈ 40–200 s and 395–562 s), and the steps
-/// detected are within 5 % of the 610 taken (measured 623 (619 from the converter), 607 in the two blocks and
-/// 16 in two short bouts before them; docs/ambulation.md).
+/// The AX3 file (accelerometer only, placement unknown), read by the product's CWA reader and,
+/// as a cross-check, from OpenMovement's converter output (same segments, steps within 3). The
+/// walk is found (its two long blocks, ≈ 40–200 s and 395–562 s) and the steps detected are
+/// within 5 % of the 610 taken (measured 623, 619 from the converter output: 607 in the two
+/// blocks and 16 in two short bouts before them; docs/ambulation.md).
 #[test]
 fn the_610_step_ax3_walk_is_found() {
     let (samples, _m) = mobilised::load_610_steps_cwa();

@@ -138,7 +138,7 @@ pub fn fit_ellipsoid(points: &[Vec3]) -> Result<EllipsoidFit, EllipsoidError> {
     }
     // W1 = (A/k)^{1/2} maps the ellipsoid onto the unit sphere; its semi-axes are 1/sqrt(λ).
     let sqrt_l = e.eigenvalues.map(f64::sqrt);
-    let w1 = &e.eigenvectors * Matrix3::from_diagonal(&sqrt_l) * e.eigenvectors.transpose();
+    let w1 = e.eigenvectors * Matrix3::from_diagonal(&sqrt_l) * e.eigenvectors.transpose();
     let det = sqrt_l.iter().product::<f64>();
     let field_norm = det.powf(-1.0 / 3.0);
     let w = w1 * field_norm;

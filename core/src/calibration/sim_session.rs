@@ -495,7 +495,7 @@ pub fn simulate_session(cfg: &SessionConfig) -> SimulatedSession {
                     for k in 0..3 {
                         tumble.amp[i][k] = op.free_rate_dps * deg * rng.random_range(0.4..1.0);
                         tumble.freq[i][k] = rng.random_range(0.05..0.6);
-                        tumble.phase[i][k] = rng.random_range(0.0..6.28);
+                        tumble.phase[i][k] = rng.random_range(0.0..std::f64::consts::TAU);
                     }
                 }
                 let grid_dt = 0.001;
@@ -531,9 +531,9 @@ pub fn simulate_session(cfg: &SessionConfig) -> SimulatedSession {
     let n_mag = Normal::new(0.0, e.mag_noise_ut.max(0.0)).expect("normal");
     let mount_t = transpose(&mount_r);
     let hand_phase: Vec3 = [
-        rng.random_range(0.0..6.28),
-        rng.random_range(0.0..6.28),
-        rng.random_range(0.0..6.28),
+        rng.random_range(0.0..std::f64::consts::TAU),
+        rng.random_range(0.0..std::f64::consts::TAU),
+        rng.random_range(0.0..std::f64::consts::TAU),
     ];
     let period = 1.0 / cfg.rate_hz;
     let total = t;

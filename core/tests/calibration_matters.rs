@@ -18,7 +18,7 @@ use rotometer_core::calibration::sim_session::{self, SessionConfig};
 use rotometer_core::calibration::{CalibrationOptions, CalibrationProfile, calibrate};
 use rotometer_core::counter::TurnEvent;
 use rotometer_core::orientation::Method;
-use rotometer_core::pipeline::{AnalysisConfig, NoObserver, analyze};
+use rotometer_core::pipeline::{AnalysisConfig, GyroBiasMode, NoObserver, analyze};
 use rotometer_core::sim::{SimOptions, SimSource, preset};
 
 /// Largest distance between a measured and a true event's end time for a match, s.
@@ -86,25 +86,30 @@ fn profile_from_session(sensor: &rotometer_core::sim::SensorErrors, seed: u64) -
 #[test]
 fn calibration_lowers_the_error_rate_against_raw() {
     let mut raw = [(0u64, 0u64); 4];
+    let mut raw_offset = [(0u64, 0u64); 4];
     let mut imu = [(0u64, 0u64); 4];
     for seed in 1..=SUBJECTS {
         let mut sc = preset("paper-path").unwrap();
         sc.seed = seed;
         let profile = profile_from_session(&sc.sensor, 100 + seed);
-        let run = |method: Method, calibration: Option<CalibrationProfile>| {
+        let run = |method: Method, calibration: Option<CalibrationProfile>, gyro_bias: Option<GyroBiasMode>| {
             let mut src = SimSource::new(&sc, SimOptions::default()).unwrap();
             let cfg = AnalysisConfig {
                 method: Some(method),
                 calibration,
+                gyro_bias,
                 ambulation: AmbulationMode::Off,
                 ..AnalysisConfig::default()
             };
             let report = analyze(&mut src, &cfg, &mut NoObserver).unwrap();
             (report, src.into_truth())
         };
-        let (r_raw, truth) = run(Method::Raw, None);
-        let (r_imu, _) = run(Method::Imu, Some(profile));
-        for (acc, r) in [(&mut raw, &r_raw), (&mut imu, &r_imu)] {
+        let (r_raw, truth) = run(Method::Raw, None, None);
+        // Uncalibrated, but with the run-time offset from rest periods: what the profile adds
+        // beyond the bias (scale, and the bias when the recording starts without rest).
+        let (r_raw_offset, _) = run(Method::Raw, None, Some(GyroBiasMode::Auto));
+        let (r_imu, _) = run(Method::Imu, Some(profile), None);
+        for (acc, r) in [(&mut raw, &r_raw), (&mut raw_offset, &r_raw_offset), (&mut imu, &r_imu)] {
             for (a, c) in acc.iter_mut().zip(classify(&r.turns, &truth.events)) {
                 a.0 += c.0;
                 a.1 += c.1;
@@ -113,16 +118,23 @@ fn calibration_lowers_the_error_rate_against_raw() {
     }
     let rate = |c: (u64, u64)| 100.0 * c.1 as f64 / (c.0 + c.1).max(1) as f64;
     println!("error rate (eq. 5), {SUBJECTS} simulated walks of the paper-like path, %");
-    println!("level   RAW     IMU (profile from calibrate)");
-    let (mut raw_all, mut imu_all) = ((0, 0), (0, 0));
+    println!("level   RAW     RAW+offset  IMU (profile from calibrate)");
+    let (mut raw_all, mut imu_all, mut ro_all) = ((0, 0), (0, 0), (0, 0));
     for (li, level) in [90, 180, 270, 360].into_iter().enumerate() {
-        println!("{level:>4}°  {:>6.2}  {:>6.2}", rate(raw[li]), rate(imu[li]));
+        println!(
+            "{level:>4}°  {:>6.2}  {:>10.2}  {:>6.2}",
+            rate(raw[li]),
+            rate(raw_offset[li]),
+            rate(imu[li])
+        );
         raw_all = (raw_all.0 + raw[li].0, raw_all.1 + raw[li].1);
         imu_all = (imu_all.0 + imu[li].0, imu_all.1 + imu[li].1);
+        ro_all = (ro_all.0 + raw_offset[li].0, ro_all.1 + raw_offset[li].1);
     }
     let (r, i) = (rate(raw_all), rate(imu_all));
     println!(
-        " all   {r:>6.2}  {i:>6.2}   (relative drop {:.0} %)",
+        " all   {r:>6.2}  {:>10.2}  {i:>6.2}   (RAW → IMU: relative drop {:.0} %)",
+        rate(ro_all),
         100.0 * (r - i) / r
     );
     // Calibration must help clearly, overall and at every level.

@@ -31,8 +31,9 @@ pub struct Args {
     /// `auto` (vertical axis from gravity) or signed sensor axes for body x,y,z, e.g. `-z,y,x`.
     #[arg(long, default_value = "auto")]
     pub mounting: MountingSpec,
-    /// `auto`: estimate the gyroscope zero-rate offset from motionless periods; `off`: do not.
-    /// Default auto (off for --method raw).
+    /// `auto`: estimate the gyroscope zero-rate offset from motionless periods (running mean);
+    /// `track`: re-estimate it at each rest period and interpolate between them (120 s
+    /// look-ahead); `off`: do not. Default auto (off for --method raw).
     #[arg(long, value_parser = parse_bias)]
     pub gyro_bias: Option<GyroBiasMode>,
     /// Print one JSON document instead of the table.
@@ -105,7 +106,10 @@ impl<W: Write> Observer for HeadingCsv<W> {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let config = args.config()?;
     // Parsing runs on a second thread, overlapping the sequential filter chain.
-    let mut source = rotometer_core::source_thread::ThreadedSource::spawn(open_recording_mapped(&args.file, args.mapping.as_deref())?);
+    let mut source = rotometer_core::source_thread::ThreadedSource::spawn(open_recording_mapped(
+        &args.file,
+        args.mapping.as_deref(),
+    )?);
     let report = match &args.heading_out {
         Some(path) => {
             // Written to a temporary name and renamed at the end: never a half-written file.

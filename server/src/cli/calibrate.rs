@@ -121,44 +121,18 @@ fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The current time as ISO-8601 UTC (`2026-01-31T12:00:00Z`). Written by hand (H. Hinnant's
-/// public-domain civil-from-days algorithm) rather than adding a date crate for one timestamp.
+/// The current time as ISO-8601 UTC, whole seconds (`2026-01-31T12:00:00Z`).
 fn now_utc_iso8601() -> String {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs() as i64)
-        .unwrap_or(0);
-    iso8601_from_unix(secs)
-}
-
-fn iso8601_from_unix(secs: i64) -> String {
-    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    format!(
-        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
-        rem / 3600,
-        (rem / 60) % 60,
-        rem % 60
-    )
+    jiff::Timestamp::now().strftime("%Y-%m-%dT%H:%M:%SZ").to_string()
 }
 
 #[cfg(test)]
 mod tests {
-    use super::iso8601_from_unix;
-
     #[test]
-    fn unix_seconds_format_as_iso8601_utc() {
-        assert_eq!(iso8601_from_unix(0), "1970-01-01T00:00:00Z");
-        assert_eq!(iso8601_from_unix(951_782_400), "2000-02-29T00:00:00Z");
-        assert_eq!(iso8601_from_unix(946_684_799), "1999-12-31T23:59:59Z");
-        assert_eq!(iso8601_from_unix(1_709_210_096), "2024-02-29T12:34:56Z");
+    fn the_profile_timestamp_parses_back_as_utc() {
+        let s = super::now_utc_iso8601();
+        let t: jiff::Timestamp = s.parse().unwrap();
+        assert_eq!(t.strftime("%Y-%m-%dT%H:%M:%SZ").to_string(), s);
+        assert!(s.ends_with('Z') && s.len() == 20, "{s}");
     }
 }

@@ -9,6 +9,7 @@ pub mod compressed;
 pub mod cwa;
 pub mod detect;
 pub mod mapped_csv;
+pub mod summary;
 pub mod timefmt;
 pub mod warnings;
 

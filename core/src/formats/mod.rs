@@ -232,3 +232,5 @@ fn open_detected<R: Read + Send + 'static>(
         }),
     }
 }
+
+pub use canonical_csv::CanonicalCsvReader;

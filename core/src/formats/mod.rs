@@ -15,6 +15,7 @@ pub mod warnings;
 
 mod canonical_bridge;
 
+pub use canonical_csv::CanonicalCsvReader;
 pub use compressed::{DecompressionBomb, DecompressionLimits};
 pub use cwa::{CwaOptions, CwaReader, CwaTiming};
 pub use detect::Detected;
@@ -77,10 +78,10 @@ fn read_prefix<R: Read>(input: &mut R, file: &str) -> Result<Vec<u8>, ReadError>
 }
 
 /// Adds the raw-input progress and the input's compression to any source.
-struct Wrapped {
-    inner: BoxedSource,
-    meta: RecordingMeta,
-    consumed: Option<(Arc<AtomicU64>, u64)>,
+pub(crate) struct Wrapped {
+    pub(crate) inner: BoxedSource,
+    pub(crate) meta: RecordingMeta,
+    pub(crate) consumed: Option<(Arc<AtomicU64>, u64)>,
 }
 
 impl std::fmt::Debug for Wrapped {
@@ -207,7 +208,7 @@ fn open_detected<R: Read + Send + 'static>(
         Detected::Compressed(_) => unreachable!("handled by the caller"),
         Detected::Text { canonical } => match mapping {
             Some(m) => Ok(Box::new(MappedCsvReader::new(input, name, m)?)),
-            None if canonical.is_some() => canonical_bridge::open(input, name, prefix, canonical.unwrap_or(false)),
+            None if canonical.is_some() => canonical_bridge::open(input, name, prefix, None),
             None => Err(ReadError::Unsupported {
                 file: name.to_string(),
                 reason: format!(
@@ -232,5 +233,3 @@ fn open_detected<R: Read + Send + 'static>(
         }),
     }
 }
-
-pub use canonical_csv::CanonicalCsvReader;

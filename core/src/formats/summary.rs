@@ -50,7 +50,7 @@ impl RecordingSummary {
         let mut early_dts: Vec<f64> = Vec::new();
         let mut pending_dts: Vec<(f64, f64)> = Vec::new();
         let mut gaps = GapSummary::default();
-        let mut note_gap = |gaps: &mut GapSummary, at: f64, dt: f64, p: f64| {
+        let note_gap = |gaps: &mut GapSummary, at: f64, dt: f64, p: f64| {
             if dt > GAP_PERIODS * p {
                 gaps.count += 1;
                 gaps.total_s += dt - p;
@@ -120,10 +120,7 @@ impl RecordingSummary {
         let mut line = |k: &str, v: String| s.push_str(&format!("{k:<18} {v}\n"));
         let opt = |v: &Option<String>| v.clone().unwrap_or_else(|| "unknown".into());
         line("file:", m.source.clone());
-        line(
-            "format:",
-            m.format.map_or("unknown".into(), |f| format!("{f:?}")),
-        );
+        line("format:", m.format.map_or("unknown".into(), |f| format!("{f:?}")));
         line("device id:", opt(&m.device_id));
         line("session id:", opt(&m.session_id));
         line("start time:", opt(&m.start_time));
@@ -185,7 +182,13 @@ mod tests {
     fn gaps_and_rate() {
         let mut t: Vec<f64> = (0..100).map(|i| i as f64 * 0.01).collect();
         t.extend((150..200).map(|i| i as f64 * 0.01));
-        let samples: Vec<Sample> = t.iter().map(|&t_s| Sample { t_s, ..Sample::default() }).collect();
+        let samples: Vec<Sample> = t
+            .iter()
+            .map(|&t_s| Sample {
+                t_s,
+                ..Sample::default()
+            })
+            .collect();
         let meta = RecordingMeta {
             nominal_rate_hz: Some(100.0),
             ..RecordingMeta::default()

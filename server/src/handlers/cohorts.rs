@@ -23,9 +23,10 @@ pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
     Path(study): Path<String>,
-    Json(body): Json<CohortFields>,
+    body: Result<Json<CohortFields>, ApiError>,
 ) -> ApiResult<(StatusCode, Json<Cohort>)> {
     study_for(&st, &auth, &study, Role::Admin).await?;
+    let Json(body) = body?;
     let name = super::required(&body.name, "name")?;
     let mut tx = db::begin_write(&st.pool).await?;
     let c = db::cohorts::insert(&mut *tx, &study, name, body.description.as_deref())
@@ -77,9 +78,10 @@ pub async fn update(
     State(st): State<AppState>,
     auth: Auth,
     Path((study, cohort)): Path<(String, String)>,
-    Json(body): Json<CohortFields>,
+    body: Result<Json<CohortFields>, ApiError>,
 ) -> ApiResult<Json<Cohort>> {
     study_for(&st, &auth, &study, Role::Admin).await?;
+    let Json(body) = body?;
     if body.name.as_deref().is_some_and(|n| n.trim().is_empty()) {
         return Err(ApiError::bad_request("field 'name' must not be blank"));
     }

@@ -34,9 +34,10 @@ pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
     Path(study): Path<String>,
-    Json(body): Json<DeviceFields>,
+    body: Result<Json<DeviceFields>, ApiError>,
 ) -> ApiResult<(StatusCode, Json<Device>)> {
     study_for(&st, &auth, &study, Role::Uploader).await?;
+    let Json(body) = body?;
     let serial = super::required(&body.serial, "serial")?.to_string();
     let mounting = body.mounting.as_deref().unwrap_or("auto");
     check_mounting(mounting)?;
@@ -90,9 +91,10 @@ pub async fn update(
     State(st): State<AppState>,
     auth: Auth,
     Path((study, d)): Path<(String, String)>,
-    Json(body): Json<DeviceFields>,
+    body: Result<Json<DeviceFields>, ApiError>,
 ) -> ApiResult<Json<Device>> {
     study_for(&st, &auth, &study, Role::Uploader).await?;
+    let Json(body) = body?;
     if body.serial.is_some() {
         return Err(ApiError::bad_request(
             "a device's serial cannot be changed; create a new device",

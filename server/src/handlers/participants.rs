@@ -42,9 +42,10 @@ pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
     Path(study): Path<String>,
-    Json(body): Json<ParticipantFields>,
+    body: Result<Json<ParticipantFields>, ApiError>,
 ) -> ApiResult<(StatusCode, Json<Participant>)> {
     study_for(&st, &auth, &study, Role::Uploader).await?;
+    let Json(body) = body?;
     let code = super::required(&body.code, "code")?.to_string();
     check_code(&code)?;
     check_cohort(&st, &study, body.cohort_id.as_deref()).await?;
@@ -114,9 +115,10 @@ pub async fn update(
     State(st): State<AppState>,
     auth: Auth,
     Path((study, p)): Path<(String, String)>,
-    Json(mut body): Json<ParticipantFields>,
+    body: Result<Json<ParticipantFields>, ApiError>,
 ) -> ApiResult<Json<Participant>> {
     study_for(&st, &auth, &study, Role::Uploader).await?;
+    let Json(mut body) = body?;
     if let Some(code) = body.code.as_deref() {
         if code.trim().is_empty() {
             return Err(ApiError::bad_request("field 'code' must not be blank"));

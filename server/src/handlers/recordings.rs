@@ -398,9 +398,10 @@ pub async fn reanalyze(
     State(st): State<AppState>,
     auth: Auth,
     Path(rec): Path<String>,
-    Json(opts): Json<AnalysisOptions>,
+    opts: Result<Json<AnalysisOptions>, ApiError>,
 ) -> ApiResult<(StatusCode, Json<Job>)> {
     let r = recording_for(&st, &auth, &rec, Role::Uploader).await?;
+    let Json(opts) = opts?;
     if opts.device.is_some() || opts.file_name.is_some() {
         return Err(ApiError::bad_request(
             "a re-analysis takes method, beta, mounting and gyro_bias only",

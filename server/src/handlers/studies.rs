@@ -23,9 +23,10 @@ pub struct StudyFields {
 pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
-    Json(body): Json<StudyFields>,
+    body: Result<Json<StudyFields>, ApiError>,
 ) -> ApiResult<(StatusCode, Json<Study>)> {
     auth.require_server_admin()?;
+    let Json(body) = body?;
     let name = super::required(&body.name, "name")?;
     let mut tx = db::begin_write(&st.pool).await?;
     let study = db::studies::insert(&mut *tx, name, body.description.as_deref()).await?;
@@ -69,9 +70,10 @@ pub async fn update(
     State(st): State<AppState>,
     auth: Auth,
     Path(study): Path<String>,
-    Json(body): Json<StudyFields>,
+    body: Result<Json<StudyFields>, ApiError>,
 ) -> ApiResult<Json<Study>> {
     study_for(&st, &auth, &study, Role::Admin).await?;
+    let Json(body) = body?;
     if body.name.as_deref().is_some_and(|n| n.trim().is_empty()) {
         return Err(ApiError::bad_request("field 'name' must not be blank"));
     }

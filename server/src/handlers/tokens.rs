@@ -75,9 +75,10 @@ async fn created(st: &AppState, row: TokenRow, secret: String) -> ApiResult<Crea
 pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
-    Json(body): Json<NewToken>,
+    body: Result<Json<NewToken>, ApiError>,
 ) -> ApiResult<(StatusCode, Json<CreatedToken>)> {
     auth.require_server_admin()?;
+    let Json(body) = body?;
     for g in &body.roles {
         if db::studies::get(&st.pool, &g.study_id).await?.is_none() {
             return Err(ApiError::bad_request(format!("study '{}' does not exist", g.study_id)));
@@ -115,9 +116,10 @@ pub async fn create_for_study(
     State(st): State<AppState>,
     auth: Auth,
     Path(study): Path<String>,
-    Json(body): Json<NewStudyToken>,
+    body: Result<Json<NewStudyToken>, ApiError>,
 ) -> ApiResult<(StatusCode, Json<CreatedToken>)> {
     study_for(&st, &auth, &study, Role::Admin).await?;
+    let Json(body) = body?;
     let mut tx = db::begin_write(&st.pool).await?;
     let (row, secret) = auth::create_token(
         &mut tx,

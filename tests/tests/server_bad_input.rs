@@ -1,0 +1,99 @@
+//! Bad input: malformed and truncated files, wrong ids, oversized bodies, digest mismatch,
+//! malformed JSON. Each gets the right 4xx with a problem+json detail, nothing is half-written
+//! (no recording row, no stored file, no staging file), and the server keeps serving.
+
+use rotometer_e2e::*;
+use serde_json::json;
+
+const LIMIT: usize = 200_000;
+
+fn no_files_left(dir: &std::path::Path) {
+    assert_eq!(count_files(&dir.join("blobs")), 0, "a stored file was left behind");
+    assert_eq!(count_files(&dir.join("tmp")), 0, "a staging file was left behind");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_input_is_refused_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let admin = create_admin_token(dir.path());
+    let server = Server::start(dir.path(), &[("ROTOMETER_MAX_UPLOAD_BYTES", &LIMIT.to_string())]);
+    let c = server.client(&admin);
+    let fx = Fixture::create(&c, "bad").await;
+    let up = fx.upload_path(&fx.participant_a);
+    let recordings = || async { c.get(&format!("/api/v1/studies/{}/recordings", fx.study)).await.json["items"].as_array().unwrap().len() };
+
+    // Malformed: not the canonical header.
+    let r = c.put_bytes(&up, b"time,ax,ay\n0,1,2\n".to_vec()).await;
+    let d = r.problem(422);
+    assert!(d.contains("upload"), "detail names the file: {d}");
+    assert!(!r.json["issues"].as_array().unwrap().is_empty(), "issues listed: {}", r.text);
+    // Malformed values: a bad number on line 5, named with its line and field.
+    let mut bad = canonical_csv(2.0, 50.0, 0.0, 1);
+    let text = String::from_utf8(bad.clone()).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    lines[4] = lines[4].replacen("0.0000", "zero", 1);
+    bad = (lines.join("\n") + "\n").into_bytes();
+    let r = c.put_bytes(&up, bad).await;
+    r.problem(422);
+    let issue = &r.json["issues"][0];
+    assert_eq!(issue["line"], 5, "{}", r.text);
+    assert!(issue["field"].is_string(), "{}", r.text);
+    // Truncated: the last line cut in the middle of a row.
+    let mut cut = canonical_csv(2.0, 50.0, 0.0, 2);
+    cut.truncate(cut.len() - 30);
+    c.put_bytes(&up, cut).await.problem(422);
+    // Empty body.
+    c.put_bytes(&up, Vec::new()).await.problem(400);
+    assert_eq!(recordings().await, 0);
+    no_files_left(&server.data_dir);
+
+    // Wrong ids and options.
+    let good = canonical_csv(2.0, 50.0, 0.0, 3);
+    c.put_bytes(&fx.upload_path("pa_doesnotexist"), good.clone()).await.problem(404);
+    c.put_bytes(&format!("/api/v1/studies/st_nope/participants/{}/recordings", fx.participant_a), good.clone()).await.problem(404);
+    c.put_bytes(&format!("{up}?device=de_nope"), good.clone()).await.problem(400);
+    c.put_bytes(&format!("{up}?method=sideways"), good.clone()).await.problem(400);
+    c.put_bytes(&format!("{up}?mounting=x,x,x"), good.clone()).await.problem(400);
+    c.get("/api/v1/jobs/jo_nope").await.problem(404);
+    c.get("/api/v1/recordings/re_nope/result").await.problem(404);
+    c.get("/api/v1/no/such/route").await.problem(404);
+
+    // Oversized: declared length and a chunked body without a length.
+    c.put_bytes(&up, vec![b'0'; LIMIT + 1]).await.problem(413);
+    let chunks: Vec<Result<Vec<u8>, std::io::Error>> = (0..10).map(|_| Ok(vec![b'1'; LIMIT / 5])).collect();
+    let body = reqwest::Body::wrap_stream(futures_util::stream::iter(chunks));
+    c.send(c.http.put(c.url(&up)).body(body)).await.problem(413);
+    no_files_left(&server.data_dir);
+
+    // Digest mismatch.
+    let r = c.send(c.http.put(c.url(&up)).header("x-content-sha256", "0".repeat(64)).body(good.clone())).await;
+    r.problem(422);
+    c.send(c.http.put(c.url(&up)).header("x-content-sha256", "xyz").body(good.clone())).await.problem(400);
+    no_files_left(&server.data_dir);
+    assert_eq!(recordings().await, 0);
+
+    // Malformed JSON, unknown fields, blank and duplicate names.
+    let studies = format!("/api/v1/studies/{}/participants", fx.study);
+    c.send(c.http.post(c.url(&studies)).header("content-type", "application/json").body("{not json")).await.problem(400);
+    c.post(&studies, json!({"code": "Z1", "name": "Jane Doe"})).await.problem(400);
+    c.post(&studies, json!({"code": "  "})).await.problem(400);
+    c.post(&studies, json!({"code": "P001"})).await.problem(409);
+    c.post(&studies, json!({"code": "Z2", "cohort_id": "co_nope"})).await.problem(400);
+    c.post(&format!("/api/v1/studies/{}/cohorts", fx.study), json!({"name": "patients"})).await.problem(409);
+    c.get(&format!("/api/v1/studies/{}/recordings?limit=0", fx.study)).await.problem(400);
+    c.get(&format!("/api/v1/studies/{}/recordings?from=yesterday", fx.study)).await.problem(400);
+    // A bad profile JSON.
+    let cal = format!("/api/v1/devices/{}/calibrations", fx.device);
+    c.post(&cal, json!({"schema_version": 99})).await.problem(422);
+    let singular = json!({"schema_version": 1,
+        "accelerometer": {"k": [[0.0,0.0,0.0],[0.0,1.0,0.0],[0.0,0.0,1.0]], "b": [0.0,0.0,0.0]},
+        "gyroscope": {"k": [[1.0,0.0,0.0],[0.0,1.0,0.0],[0.0,0.0,1.0]], "b": [0.0,0.0,0.0]}});
+    c.post(&cal, singular).await.problem(422);
+
+    // Still serving, and a good upload still works.
+    assert_eq!(c.get("/healthz").await.status, 200);
+    let r = c.put_bytes(&up, good).await;
+    assert_eq!(r.status, 201, "{}", r.text);
+    assert_eq!(recordings().await, 1);
+}
+

@@ -16,13 +16,18 @@ pub const SHA256_HEADER: &str = "x-content-sha256";
 /// A body that sends nothing for this long is abandoned (slow but live uploads are fine).
 pub const IDLE_TIMEOUT: Duration = Duration::from_secs(60);
 
-/// Refuses early when `Content-Length` already exceeds the limit.
+/// A body that exceeds the limit by at most this much is read to its end (and discarded) before
+/// the 413 is sent, so ordinary clients see the answer instead of a reset connection; larger
+/// bodies are cut off at once.
+pub const DRAIN_CAP_BYTES: u64 = 16 * 1024 * 1024;
+
+/// Refuses early when `Content-Length` exceeds the limit by more than the drain cap.
 pub fn check_declared_length(headers: &HeaderMap, limit: u64) -> ApiResult<()> {
     if let Some(len) = headers
         .get(axum::http::header::CONTENT_LENGTH)
         .and_then(|v| v.to_str().ok())
         .and_then(|v| v.parse::<u64>().ok())
-        && len > limit
+        && len > limit.saturating_add(DRAIN_CAP_BYTES)
     {
         return Err(too_large(limit));
     }
@@ -80,6 +85,7 @@ where
             }
             Some(Ok(chunk)) => {
                 if w.size() + chunk.len() as u64 > limit {
+                    drain(&mut stream, w.size() + chunk.len() as u64, limit).await;
                     return Err(too_large(limit));
                 }
                 w.write(&chunk).await?;
@@ -99,6 +105,19 @@ where
         return Err(ApiError::bad_request("the request body is empty"));
     }
     Ok(staged)
+}
+
+/// Reads and discards the rest of a too-large body, up to the drain cap.
+async fn drain<S, E>(stream: &mut S, mut seen: u64, limit: u64)
+where
+    S: futures_util::Stream<Item = Result<bytes_like::Bytes, E>> + Unpin,
+{
+    while seen <= limit.saturating_add(DRAIN_CAP_BYTES) {
+        match tokio::time::timeout(IDLE_TIMEOUT, stream.next()).await {
+            Ok(Some(Ok(chunk))) => seen += chunk.len() as u64,
+            _ => break,
+        }
+    }
 }
 
 /// Streams a raw request body into a staging file.

@@ -22,7 +22,11 @@ const ROUTES: &[(&str, &str, &str)] = &[
     ("GET", "/api/v1/studies/{study}/participants", "viewer"),
     ("POST", "/api/v1/studies/{study}/participants", "uploader"),
     ("GET", "/api/v1/studies/{study}/participants/{participant}", "viewer"),
-    ("PATCH", "/api/v1/studies/{study}/participants/{participant}", "uploader"),
+    (
+        "PATCH",
+        "/api/v1/studies/{study}/participants/{participant}",
+        "uploader",
+    ),
     ("DELETE", "/api/v1/studies/{study}/participants/{participant}", "admin"),
     ("GET", "/api/v1/studies/{study}/devices", "viewer"),
     ("POST", "/api/v1/studies/{study}/devices", "uploader"),
@@ -30,8 +34,16 @@ const ROUTES: &[(&str, &str, &str)] = &[
     ("PATCH", "/api/v1/studies/{study}/devices/{device}", "uploader"),
     ("GET", "/api/v1/studies/{study}/recordings", "viewer"),
     ("GET", "/api/v1/studies/{study}/jobs", "viewer"),
-    ("PUT", "/api/v1/studies/{study}/participants/{participant}/recordings", "uploader"),
-    ("POST", "/api/v1/studies/{study}/participants/{participant}/recordings", "uploader"),
+    (
+        "PUT",
+        "/api/v1/studies/{study}/participants/{participant}/recordings",
+        "uploader",
+    ),
+    (
+        "POST",
+        "/api/v1/studies/{study}/participants/{participant}/recordings",
+        "uploader",
+    ),
     ("GET", "/api/v1/devices/{device}/calibrations", "viewer"),
     ("POST", "/api/v1/devices/{device}/calibrations", "uploader"),
     ("GET", "/api/v1/devices/{device}/calibrations/{calibration}", "viewer"),
@@ -43,7 +55,11 @@ const ROUTES: &[(&str, &str, &str)] = &[
     ("GET", "/api/v1/recordings/{recording}/results", "viewer"),
     ("GET", "/api/v1/recordings/{recording}/heading", "viewer"),
     ("GET", "/api/v1/jobs/{job}", "viewer"),
-    ("GET", "/api/v1/studies/{study}/participants/{participant}/summary", "viewer"),
+    (
+        "GET",
+        "/api/v1/studies/{study}/participants/{participant}/summary",
+        "viewer",
+    ),
     ("GET", "/api/v1/studies/{study}/cohorts/{cohort}/summary", "viewer"),
     ("GET", "/api/v1/studies/{study}/compare?a={cohort}&b={cohort}", "viewer"),
     ("GET", "/api/v1/studies/{study}/export/turns.csv", "viewer"),
@@ -77,8 +93,15 @@ async fn make_study(c: &Client, name: &str) -> Objects {
         "accelerometer": {"k": [[1.0,0.0,0.0],[0.0,1.0,0.0],[0.0,0.0,1.0]], "b": [0.0,0.0,0.0]},
         "gyroscope": {"k": [[1.0,0.0,0.0],[0.0,1.0,0.0],[0.0,0.0,1.0]], "b": [0.0,0.0,0.0]}
     });
-    let cal = c.create(&format!("/api/v1/devices/{}/calibrations", fx.device), profile).await;
-    let up = c.put_bytes(&fx.upload_path(&fx.participant_a), canonical_csv(20.0, 50.0, 20.0, name.len() as u32)).await;
+    let cal = c
+        .create(&format!("/api/v1/devices/{}/calibrations", fx.device), profile)
+        .await;
+    let up = c
+        .put_bytes(
+            &fx.upload_path(&fx.participant_a),
+            canonical_csv(20.0, 50.0, 20.0, name.len() as u32),
+        )
+        .await;
     assert_eq!(up.status, 201, "{}", up.text);
     let job = up.json["job"]["id"].as_str().unwrap().to_string();
     c.wait_job(&job, Duration::from_secs(60)).await;
@@ -96,11 +119,14 @@ async fn call(c: &Client, method: &str, path: &str) -> Reply {
         "GET" => c.http.get(url),
         "DELETE" => c.http.delete(url),
         "PUT" => c.http.put(url).body(canonical_csv(2.0, 50.0, 0.0, 99)),
-        "POST" if path.ends_with("/recordings") => c
+        "POST" if path.ends_with("/recordings") => c.http.post(url).multipart(reqwest::multipart::Form::new().part(
+            "file",
+            reqwest::multipart::Part::bytes(canonical_csv(2.0, 50.0, 0.0, 98)).file_name("x.csv"),
+        )),
+        "POST" => c
             .http
             .post(url)
-            .multipart(reqwest::multipart::Form::new().part("file", reqwest::multipart::Part::bytes(canonical_csv(2.0, 50.0, 0.0, 98)).file_name("x.csv"))),
-        "POST" => c.http.post(url).json(&json!({"name": "x", "code": "X9", "serial": "S9", "role": "viewer"})),
+            .json(&json!({"name": "x", "code": "X9", "serial": "S9", "role": "viewer"})),
         "PATCH" => c.http.patch(url).json(&json!({})),
         _ => unreachable!(),
     };
@@ -119,7 +145,9 @@ async fn every_route_checks_tokens_studies_and_roles() {
     // Tokens of study A with each role.
     let mut tokens = std::collections::HashMap::new();
     for role in ["admin", "uploader", "viewer"] {
-        let t = root.create(&format!("/api/v1/studies/{}/tokens", a.fx.study), json!({"role": role})).await;
+        let t = root
+            .create(&format!("/api/v1/studies/{}/tokens", a.fx.study), json!({"role": role}))
+            .await;
         assert!(t["token"].as_str().unwrap().starts_with("rtm_"));
         tokens.insert(role, root.with_token(t["token"].as_str().unwrap()));
     }
@@ -151,7 +179,12 @@ async fn every_route_checks_tokens_studies_and_roles() {
                 assert_eq!(r.status, 403, "{role} on {method} {path_a}: {}", r.text);
                 r.problem(403);
             } else {
-                assert!(![401, 403, 404].contains(&r.status), "{role} on {method} {path_a}: {} {}", r.status, r.text);
+                assert!(
+                    ![401, 403, 404].contains(&r.status),
+                    "{role} on {method} {path_a}: {} {}",
+                    r.status,
+                    r.text
+                );
             }
         }
     }
@@ -160,17 +193,38 @@ async fn every_route_checks_tokens_studies_and_roles() {
     tokens["uploader"].delete(&path).await.problem(403);
     assert_eq!(tokens["admin"].delete(&path).await.status, 204);
     // Creating studies and server tokens needs a server admin.
-    tokens["admin"].post("/api/v1/studies", json!({"name": "x"})).await.problem(403);
-    tokens["admin"].post("/api/v1/tokens", json!({"server_admin": true})).await.problem(403);
+    tokens["admin"]
+        .post("/api/v1/studies", json!({"name": "x"}))
+        .await
+        .problem(403);
+    tokens["admin"]
+        .post("/api/v1/tokens", json!({"server_admin": true}))
+        .await
+        .problem(403);
     // A study token lists only its own study.
     let list = tokens["viewer"].get("/api/v1/studies").await;
-    let ids: Vec<_> = list.json["items"].as_array().unwrap().iter().map(|s| s["id"].as_str().unwrap().to_string()).collect();
+    let ids: Vec<_> = list.json["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["id"].as_str().unwrap().to_string())
+        .collect();
     assert_eq!(ids, vec![a.fx.study.clone()]);
     // A revoked token stops working.
-    let t = root.create(&format!("/api/v1/studies/{}/tokens", a.fx.study), json!({"role": "viewer"})).await;
+    let t = root
+        .create(
+            &format!("/api/v1/studies/{}/tokens", a.fx.study),
+            json!({"role": "viewer"}),
+        )
+        .await;
     let c = root.with_token(t["token"].as_str().unwrap());
     assert_eq!(c.get(&format!("/api/v1/studies/{}", a.fx.study)).await.status, 200);
-    assert_eq!(root.delete(&format!("/api/v1/tokens/{}", t["id"].as_str().unwrap())).await.status, 204);
+    assert_eq!(
+        root.delete(&format!("/api/v1/tokens/{}", t["id"].as_str().unwrap()))
+            .await
+            .status,
+        204
+    );
     c.get(&format!("/api/v1/studies/{}", a.fx.study)).await.problem(401);
     // The server kept serving throughout.
     assert_eq!(root.get("/healthz").await.status, 200);

@@ -20,13 +20,22 @@ async fn bad_input_is_refused_cleanly() {
     let c = server.client(&admin);
     let fx = Fixture::create(&c, "bad").await;
     let up = fx.upload_path(&fx.participant_a);
-    let recordings = || async { c.get(&format!("/api/v1/studies/{}/recordings", fx.study)).await.json["items"].as_array().unwrap().len() };
+    let recordings = || async {
+        c.get(&format!("/api/v1/studies/{}/recordings", fx.study)).await.json["items"]
+            .as_array()
+            .unwrap()
+            .len()
+    };
 
     // Malformed: not the canonical header.
     let r = c.put_bytes(&up, b"time,ax,ay\n0,1,2\n".to_vec()).await;
     let d = r.problem(422);
     assert!(d.contains("upload"), "detail names the file: {d}");
-    assert!(!r.json["issues"].as_array().unwrap().is_empty(), "issues listed: {}", r.text);
+    assert!(
+        !r.json["issues"].as_array().unwrap().is_empty(),
+        "issues listed: {}",
+        r.text
+    );
     // Malformed values: a bad number on line 5, named with its line and field.
     let mut bad = canonical_csv(2.0, 50.0, 0.0, 1);
     let text = String::from_utf8(bad.clone()).unwrap();
@@ -49,11 +58,24 @@ async fn bad_input_is_refused_cleanly() {
 
     // Wrong ids and options.
     let good = canonical_csv(2.0, 50.0, 0.0, 3);
-    c.put_bytes(&fx.upload_path("pa_doesnotexist"), good.clone()).await.problem(404);
-    c.put_bytes(&format!("/api/v1/studies/st_nope/participants/{}/recordings", fx.participant_a), good.clone()).await.problem(404);
-    c.put_bytes(&format!("{up}?device=de_nope"), good.clone()).await.problem(400);
-    c.put_bytes(&format!("{up}?method=sideways"), good.clone()).await.problem(400);
-    c.put_bytes(&format!("{up}?mounting=x,x,x"), good.clone()).await.problem(400);
+    c.put_bytes(&fx.upload_path("pa_doesnotexist"), good.clone())
+        .await
+        .problem(404);
+    c.put_bytes(
+        &format!("/api/v1/studies/st_nope/participants/{}/recordings", fx.participant_a),
+        good.clone(),
+    )
+    .await
+    .problem(404);
+    c.put_bytes(&format!("{up}?device=de_nope"), good.clone())
+        .await
+        .problem(400);
+    c.put_bytes(&format!("{up}?method=sideways"), good.clone())
+        .await
+        .problem(400);
+    c.put_bytes(&format!("{up}?mounting=x,x,x"), good.clone())
+        .await
+        .problem(400);
     c.get("/api/v1/jobs/jo_nope").await.problem(404);
     c.get("/api/v1/recordings/re_nope/result").await.problem(404);
     c.get("/api/v1/no/such/route").await.problem(404);
@@ -66,22 +88,56 @@ async fn bad_input_is_refused_cleanly() {
     no_files_left(&server.data_dir);
 
     // Digest mismatch.
-    let r = c.send(c.http.put(c.url(&up)).header("x-content-sha256", "0".repeat(64)).body(good.clone())).await;
+    let r = c
+        .send(
+            c.http
+                .put(c.url(&up))
+                .header("x-content-sha256", "0".repeat(64))
+                .body(good.clone()),
+        )
+        .await;
     r.problem(422);
-    c.send(c.http.put(c.url(&up)).header("x-content-sha256", "xyz").body(good.clone())).await.problem(400);
+    c.send(
+        c.http
+            .put(c.url(&up))
+            .header("x-content-sha256", "xyz")
+            .body(good.clone()),
+    )
+    .await
+    .problem(400);
     no_files_left(&server.data_dir);
     assert_eq!(recordings().await, 0);
 
     // Malformed JSON, unknown fields, blank and duplicate names.
     let studies = format!("/api/v1/studies/{}/participants", fx.study);
-    c.send(c.http.post(c.url(&studies)).header("content-type", "application/json").body("{not json")).await.problem(400);
-    c.post(&studies, json!({"code": "Z1", "name": "Jane Doe"})).await.problem(400);
+    c.send(
+        c.http
+            .post(c.url(&studies))
+            .header("content-type", "application/json")
+            .body("{not json"),
+    )
+    .await
+    .problem(400);
+    c.post(&studies, json!({"code": "Z1", "name": "Jane Doe"}))
+        .await
+        .problem(400);
     c.post(&studies, json!({"code": "  "})).await.problem(400);
     c.post(&studies, json!({"code": "P001"})).await.problem(409);
-    c.post(&studies, json!({"code": "Z2", "cohort_id": "co_nope"})).await.problem(400);
-    c.post(&format!("/api/v1/studies/{}/cohorts", fx.study), json!({"name": "patients"})).await.problem(409);
-    c.get(&format!("/api/v1/studies/{}/recordings?limit=0", fx.study)).await.problem(400);
-    c.get(&format!("/api/v1/studies/{}/recordings?from=yesterday", fx.study)).await.problem(400);
+    c.post(&studies, json!({"code": "Z2", "cohort_id": "co_nope"}))
+        .await
+        .problem(400);
+    c.post(
+        &format!("/api/v1/studies/{}/cohorts", fx.study),
+        json!({"name": "patients"}),
+    )
+    .await
+    .problem(409);
+    c.get(&format!("/api/v1/studies/{}/recordings?limit=0", fx.study))
+        .await
+        .problem(400);
+    c.get(&format!("/api/v1/studies/{}/recordings?from=yesterday", fx.study))
+        .await
+        .problem(400);
     // A bad profile JSON.
     let cal = format!("/api/v1/devices/{}/calibrations", fx.device);
     c.post(&cal, json!({"schema_version": 99})).await.problem(422);
@@ -96,4 +152,3 @@ async fn bad_input_is_refused_cleanly() {
     assert_eq!(r.status, 201, "{}", r.text);
     assert_eq!(recordings().await, 1);
 }
-

@@ -13,14 +13,18 @@ async fn twenty_concurrent_uploads_store_each_file_once() {
     let server = Server::start(dir.path(), &[]);
     let c = server.client(&admin);
     let fx = Fixture::create(&c, "concurrent").await;
-    let same = canonical_csv(30.0, 50.0, 10.0, 1000);
+    let same = canonical_csv(30.0, 50.0, 10.0, 777);
     let mut files: Vec<Vec<u8>> = (0..10).map(|i| canonical_csv(30.0, 50.0, 10.0, i)).collect();
     files.extend(std::iter::repeat_n(same.clone(), 10));
 
     let mut tasks = Vec::new();
     for (i, f) in files.into_iter().enumerate() {
         let c = c.clone();
-        let p = if i % 2 == 0 { fx.participant_a.clone() } else { fx.participant_b.clone() };
+        let p = if i % 2 == 0 {
+            fx.participant_a.clone()
+        } else {
+            fx.participant_b.clone()
+        };
         let path = fx.upload_path(&p);
         tasks.push(tokio::spawn(async move { c.put_bytes(&path, f).await }));
     }
@@ -32,10 +36,20 @@ async fn twenty_concurrent_uploads_store_each_file_once() {
         assert!(r.status == 201 || r.status == 200, "{} {}", r.status, r.text);
     }
     let same_sha = sha256_hex(&same);
-    let same_replies: Vec<_> = replies.iter().filter(|r| r.json["recording"]["sha256"] == same_sha.as_str()).collect();
+    let same_replies: Vec<_> = replies
+        .iter()
+        .filter(|r| r.json["recording"]["sha256"] == same_sha.as_str())
+        .collect();
     assert_eq!(same_replies.len(), 10);
-    assert_eq!(same_replies.iter().filter(|r| r.status == 201).count(), 1, "one copy created the recording");
-    let ids: HashSet<_> = same_replies.iter().map(|r| r.json["recording"]["id"].as_str().unwrap()).collect();
+    assert_eq!(
+        same_replies.iter().filter(|r| r.status == 201).count(),
+        1,
+        "one copy created the recording"
+    );
+    let ids: HashSet<_> = same_replies
+        .iter()
+        .map(|r| r.json["recording"]["id"].as_str().unwrap())
+        .collect();
     assert_eq!(ids.len(), 1, "all copies answer with the same recording");
     assert_eq!(replies.iter().filter(|r| r.status == 201).count(), 11);
 
@@ -49,7 +63,9 @@ async fn twenty_concurrent_uploads_store_each_file_once() {
         let jobs = c.get(&format!("/api/v1/recordings/{id}/jobs")).await;
         let jobs = jobs.json.as_array().unwrap();
         assert_eq!(jobs.len(), 1);
-        let done = c.wait_job(jobs[0]["id"].as_str().unwrap(), Duration::from_secs(120)).await;
+        let done = c
+            .wait_job(jobs[0]["id"].as_str().unwrap(), Duration::from_secs(120))
+            .await;
         assert_eq!(done["state"], "succeeded", "{done}");
         let results = c.get(&format!("/api/v1/recordings/{id}/results")).await;
         heading_keys.insert(results.json[0]["heading_key"].as_str().unwrap().to_string());

@@ -27,7 +27,10 @@ async fn sigkill_during_a_job_loses_nothing_and_yields_one_result() {
     loop {
         let j = c.get(&format!("/api/v1/jobs/{job}")).await;
         let state = j.json["state"].as_str().unwrap().to_string();
-        assert_ne!(state, "succeeded", "the job finished before it could be interrupted; make the input longer");
+        assert_ne!(
+            state, "succeeded",
+            "the job finished before it could be interrupted; make the input longer"
+        );
         if state == "running" {
             break;
         }
@@ -42,7 +45,12 @@ async fn sigkill_during_a_job_loses_nothing_and_yields_one_result() {
     assert_eq!(done["state"], "succeeded", "{done}");
     assert_eq!(done["attempts"], 2, "the job ran again after the crash: {done}");
     let results = c.get(&format!("/api/v1/recordings/{rec}/results")).await;
-    assert_eq!(results.json.as_array().unwrap().len(), 1, "exactly one result: {}", results.text);
+    assert_eq!(
+        results.json.as_array().unwrap().len(),
+        1,
+        "exactly one result: {}",
+        results.text
+    );
     let r = c.get(&format!("/api/v1/recordings/{rec}")).await;
     assert_eq!(r.status, 200);
     assert_eq!(r.json["sha256"], sha256_hex(&bytes));

@@ -20,6 +20,10 @@ pub struct AnalysisReport {
     /// Keys "90", "180", "270", "360".
     pub counts: BTreeMap<String, LevelCounts>,
     pub heading: HeadingSeries,
+    /// Walking time, wear time, steps, counts per hour of walking and the quality flag;
+    /// absent when the analysis ran with ambulation off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ambulation: Option<crate::ambulation::AmbulationSummary>,
 }
 
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -84,8 +88,14 @@ pub struct GyroBiasSummary {
     pub mode: String,
     /// The offset removed at the start, °/s (after the profile's bias, if any).
     pub initial_dps: [f64; 3],
-    /// Number of 1-second rest windows the estimate used (start and run time).
+    /// Number of 1-second rest windows the estimate used (start and run time); with mode
+    /// "track", the number of rest-period estimates.
     pub rest_windows: u64,
+    /// Largest run-time offset removed from any sample, °/s (norm, sensor frame). The input is
+    /// calibrated first, so with a profile this is how far the offset moved from the profile's
+    /// bias; 0 with mode "off".
+    #[serde(default)]
+    pub max_drift_dps: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -3,7 +3,9 @@
 use super::prefix::{INIT_S, PrefixCollector, mean_of};
 use super::rest::GyroOffset;
 use super::{AnalysisConfig, AnalysisError, GyroBiasMode, Observer};
+use crate::ambulation::{Ambulation, AmbulationMode, AmbulationSummary, GatedSample};
 use crate::calibration::ProfileApplier;
+use crate::calibration::drift::{GyroBiasTracker, TrackerParams};
 use crate::checks::PlausibilityCheck;
 use crate::counter::{TurnCounters, TurnEvent};
 use crate::heading::HeadingTracker;
@@ -15,6 +17,20 @@ use crate::report::{
 };
 use crate::sample::Sample;
 use crate::source::SampleSource;
+
+/// The tracker's thresholds in the pipeline (mode "track"): its defaults, with the rest
+/// spread widened to 1 °/s because a worn sensor sways (quiet standing 0.3–1.4 °/s per axis
+/// on the shared lower-back sample, see `rest.rs`).
+const TRACKER_PARAMS: TrackerParams = TrackerParams {
+    chunk_s: 0.5,
+    rest_gyro_std_dps: 1.0,
+    rest_acc_std_g: 0.01,
+    rest_max_rate_dps: 5.0,
+    rest_min_s: 4.0,
+    max_rest_piece_s: 60.0,
+    delay_s: 120.0,
+    max_gap_s: 1.0,
+};
 
 /// Samples requested from the reader per call.
 const BLOCK: usize = 8192;
@@ -92,10 +108,10 @@ pub(super) fn run<S: SampleSource + ?Sized>(
         ),
     };
     let initial_offset = match bias_mode {
-        GyroBiasMode::Auto => prefix.gyro_offset(),
+        GyroBiasMode::Auto | GyroBiasMode::Track => prefix.gyro_offset(),
         GyroBiasMode::Off => None,
     };
-    let mut proc = Processor::new(config, method, beta, mounting, bias_mode, initial_offset);
+    let mut proc = Processor::new(config, method, beta, mounting, bias_mode, initial_offset)?;
     let t_first = prefix.samples[0].t_s;
     let init: Vec<Sample> = prefix
         .samples
@@ -131,6 +147,7 @@ pub(super) fn run<S: SampleSource + ?Sized>(
             observer.progress(p);
         }
     }
+    proc.flush(observer);
     observer.progress(1.0);
 
     checks.unit_issues(&file, meta.has_gyroscope).into_result(&file)?;
@@ -155,6 +172,10 @@ struct Processor {
     heading: HeadingTracker,
     counters: TurnCounters,
     offset: Option<GyroOffset>,
+    /// Mode "track": the interpolating tracker (delays samples by its look-ahead).
+    tracker: Option<GyroBiasTracker>,
+    released: Vec<Sample>,
+    max_drift_dps: f64,
     bias_mode: GyroBiasMode,
     max_gap_s: f64,
     prev_t: Option<f64>,
@@ -168,6 +189,8 @@ struct Processor {
     turns: Vec<TurnEvent>,
     heading_out: HeadingSeries,
     heading_period_s: f64,
+    /// Walking detection and the delay line in front of the counters (ambulation on).
+    ambulation: Option<Ambulation>,
 }
 
 impl Processor {
@@ -178,18 +201,30 @@ impl Processor {
         mounting: Mounting,
         bias_mode: GyroBiasMode,
         initial_offset: Option<(crate::sample::Vec3, u64)>,
-    ) -> Self {
+    ) -> Result<Self, AnalysisError> {
         let rate = if config.heading_rate_hz > 0.0 {
             config.heading_rate_hz
         } else {
             1.0
         };
-        Self {
+        let ambulation = match config.ambulation {
+            AmbulationMode::On => Some(Ambulation::new(crate::ambulation::AmbulationParams {
+                max_gap_s: config.max_gap_s,
+                ..config.ambulation_params.clone()
+            })?),
+            AmbulationMode::Off => None,
+        };
+        Ok(Self {
+            ambulation,
             mounting,
             filter: OrientationFilter::new(method, beta),
             heading: HeadingTracker::new(),
             counters: TurnCounters::new(&config.counter),
             offset: (bias_mode == GyroBiasMode::Auto).then(|| GyroOffset::new(initial_offset)),
+            tracker: (bias_mode == GyroBiasMode::Track)
+                .then(|| GyroBiasTracker::new(TRACKER_PARAMS, initial_offset.map(|o| o.0).unwrap_or([0.0; 3]))),
+            released: Vec::new(),
+            max_drift_dps: 0.0,
             bias_mode,
             max_gap_s: config.max_gap_s,
             prev_t: None,
@@ -207,19 +242,46 @@ impl Processor {
                 deg: Vec::new(),
             },
             heading_period_s: 1.0 / rate,
-        }
+        })
     }
 
     /// One calibrated, sensor-frame sample.
     #[inline]
     fn process(&mut self, s: &Sample, observer: &mut dyn Observer) {
+        if let Some(tr) = &mut self.tracker {
+            let mut out = std::mem::take(&mut self.released);
+            tr.push(*s, &mut out);
+            for r in out.drain(..) {
+                self.process_corrected(&r, r.gyr_dps, observer);
+            }
+            self.released = out;
+            return;
+        }
         let mut gyr = s.gyr_dps;
         if let Some(off) = &mut self.offset {
             off.push(s.t_s, s.gyr_dps, s.acc_g);
             for (g, o) in gyr.iter_mut().zip(off.current_dps) {
                 *g -= o;
             }
+            self.max_drift_dps = self.max_drift_dps.max(crate::sample::norm(off.current_dps));
         }
+        self.process_corrected(s, gyr, observer);
+    }
+
+    /// Releases what the tracker still holds (mode "track") at the end of the input.
+    fn flush(&mut self, observer: &mut dyn Observer) {
+        if let Some(tr) = &mut self.tracker {
+            let mut out = Vec::new();
+            tr.finish(&mut out);
+            for r in &out {
+                self.process_corrected(r, r.gyr_dps, observer);
+            }
+        }
+    }
+
+    /// One sample with the run-time offset removed from `gyr` (sensor frame, °/s).
+    #[inline]
+    fn process_corrected(&mut self, s: &Sample, gyr: crate::sample::Vec3, observer: &mut dyn Observer) {
         let body = Sample {
             t_s: s.t_s,
             acc_g: self.mounting.to_body(s.acc_g),
@@ -249,7 +311,11 @@ impl Processor {
                     self.segment_start = s.t_s;
                     self.filter.initialise(body.acc_g, body.mag_ut);
                     self.heading.break_continuity();
-                    self.counters.reset();
+                    if self.ambulation.is_none() {
+                        // With ambulation on, the detector ends the segment at the gap and
+                        // the gate resets the counters at the next segment start, in order.
+                        self.counters.reset();
+                    }
                     if let Some(off) = &mut self.offset {
                         off.break_continuity();
                     }
@@ -268,7 +334,15 @@ impl Processor {
         while s.t_s >= out.t0_s + out.deg.len() as f64 * self.heading_period_s {
             out.deg.push(h);
         }
-        self.counters.push(s.t_s, h, &mut self.turns);
+        match &mut self.ambulation {
+            None => self.counters.push(s.t_s, h, &mut self.turns),
+            Some(a) => {
+                a.push(s.t_s, body.acc_g, body.gyr_dps, h);
+                while let Some(g) = a.pop() {
+                    count_gated(&mut self.counters, &mut self.turns, g);
+                }
+            }
+        }
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -288,6 +362,34 @@ impl Processor {
             start_s: self.segment_start,
             end_s: last_t,
             steps: None,
+        });
+        let mut ambulation_summary = None;
+        if let Some(mut a) = self.ambulation.take() {
+            a.finish();
+            while let Some(g) = a.pop() {
+                count_gated(&mut self.counters, &mut self.turns, g);
+            }
+            // The walking segments replace the stretches between gaps.
+            self.segments = a
+                .segments()
+                .iter()
+                .map(|w| Segment {
+                    start_s: w.start_s,
+                    end_s: w.end_s,
+                    steps: Some(w.steps),
+                })
+                .collect();
+            ambulation_summary = Some(a);
+        }
+        let counts = count_levels(&self.turns);
+        let ambulation_summary = ambulation_summary.map(|a| {
+            AmbulationSummary::new(
+                a.detector().params(),
+                a.segments(),
+                a.detector().wear(),
+                &counts,
+                a.detector().max_delay_s(),
+            )
         });
         let input = InputSummary {
             source: meta.source.clone(),
@@ -313,9 +415,13 @@ impl Processor {
                 calibrated_at: p.calibrated_at.clone(),
                 magnetometer_passed: p.magnetometer_passed(),
             });
-        let (initial_dps, rest_periods) = match &self.offset {
-            Some(o) => (o.initial_dps, o.rest_windows()),
-            None => ([0.0; 3], 0),
+        let (initial_dps, rest_periods, max_drift_dps) = match (&self.offset, &self.tracker) {
+            (Some(o), _) => (o.initial_dps, o.rest_windows(), self.max_drift_dps),
+            (None, Some(t)) => {
+                let s = t.summary();
+                (t.initial_dps(), s.estimates, s.max_drift_dps)
+            }
+            (None, None) => ([0.0; 3], 0, 0.0),
         };
         AnalysisReport {
             input,
@@ -330,18 +436,32 @@ impl Processor {
                     mode: match self.bias_mode {
                         GyroBiasMode::Auto => "auto".into(),
                         GyroBiasMode::Off => "off".into(),
+                        GyroBiasMode::Track => "track".into(),
                     },
                     initial_dps,
                     rest_windows: rest_periods,
+                    max_drift_dps,
                 },
                 counter: config.counter.clone(),
                 max_gap_s: self.max_gap_s,
                 method_reason: Some(method_reason),
             },
             segments: self.segments,
-            counts: count_levels(&self.turns),
+            counts,
             turns: self.turns,
             heading: self.heading_out,
+            ambulation: ambulation_summary,
         }
+    }
+}
+
+/// Feeds one gated heading sample to the counters: reset at a segment start, count only inside.
+#[inline]
+fn count_gated(counters: &mut TurnCounters, turns: &mut Vec<TurnEvent>, g: GatedSample) {
+    if g.segment_start {
+        counters.reset();
+    }
+    if g.inside {
+        counters.push(g.t_s, g.heading_deg, turns);
     }
 }

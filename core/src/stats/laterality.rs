@@ -482,6 +482,7 @@ mod tests {
             steps: None,
         };
         let mut report = AnalysisReport {
+            ambulation: None,
             input: InputSummary::default(),
             method: MethodSummary {
                 name: "imu".into(),
@@ -494,6 +495,7 @@ mod tests {
                     mode: "off".into(),
                     initial_dps: [0.0; 3],
                     rest_windows: 0,
+                    max_drift_dps: 0.0,
                 },
                 counter: Default::default(),
                 max_gap_s: 1.0,

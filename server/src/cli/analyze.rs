@@ -47,13 +47,18 @@ pub struct Args {
     /// Largest time step integrated, s; a longer one is a gap.
     #[arg(long, default_value_t = 0.1)]
     pub max_gap_s: f64,
+    /// `on`: count turns only inside detected walking segments (docs/ambulation.md); `off`:
+    /// count over all data.
+    #[arg(long, default_value = "on")]
+    pub ambulation: rotometer_core::ambulation::AmbulationMode,
 }
 
 fn parse_bias(s: &str) -> Result<GyroBiasMode, String> {
     match s {
         "auto" => Ok(GyroBiasMode::Auto),
         "off" => Ok(GyroBiasMode::Off),
-        _ => Err(format!("'{s}': expected auto or off")),
+        "track" => Ok(GyroBiasMode::Track),
+        _ => Err(format!("'{s}': expected auto, off or track")),
     }
 }
 
@@ -75,6 +80,7 @@ impl Args {
             gyro_bias: self.gyro_bias,
             heading_rate_hz: self.heading_rate_hz,
             max_gap_s: self.max_gap_s,
+            ambulation: self.ambulation,
             ..AnalysisConfig::default()
         })
     }
@@ -154,7 +160,7 @@ pub fn write_table(out: &mut impl Write, r: &AnalysisReport) -> std::io::Result<
     let m = &r.method;
     writeln!(
         out,
-        "method {} (β = {}; {}), mounting {} [{}], gyro offset {} {:?} °/s from {} rest window(s)",
+        "method {} (β = {}; {}), mounting {} [{}], gyro offset {} {:?} °/s from {} rest window(s), max drift {:.3} °/s",
         m.name,
         m.beta,
         m.method_reason.as_deref().unwrap_or(""),
@@ -162,7 +168,8 @@ pub fn write_table(out: &mut impl Write, r: &AnalysisReport) -> std::io::Result<
         m.mounting_source,
         m.gyro_bias.mode,
         m.gyro_bias.initial_dps.map(|v| (v * 1000.0).round() / 1000.0),
-        m.gyro_bias.rest_windows
+        m.gyro_bias.rest_windows,
+        m.gyro_bias.max_drift_dps
     )?;
     for w in &i.warnings {
         writeln!(out, "warning [{}]: {}", w.kind, w.message)?;

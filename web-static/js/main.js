@@ -1,0 +1,106 @@
+// The dashboard shell: sign-in gate, top navigation, hash routing to the pages.
+
+import { clearToken, getToken, setUnauthorizedHandler } from './api.js';
+import { h, mount, notice } from './dom.js';
+import { link, parseHash } from './router.js';
+import * as signin from './pages/signin.js';
+import * as studies from './pages/studies.js';
+import * as overview from './pages/overview.js';
+import * as upload from './pages/upload.js';
+import * as recording from './pages/recording.js';
+import * as participant from './pages/participant.js';
+import * as cohort from './pages/cohort.js';
+import * as devices from './pages/devices.js';
+
+const PAGES = { signin, studies, overview, upload, recording, participant, cohort, devices };
+
+const main = document.getElementById('main');
+const nav = document.getElementById('nav');
+const who = document.getElementById('who');
+
+/** Cleanup of the current page (stops its polling), run before the next page renders. */
+let cleanup = null;
+/** Counts renders so that a slow page that finishes after the user moved on draws nothing. */
+let generation = 0;
+
+function signOut(message) {
+  clearToken();
+  sessionStorage.setItem('rotometer.signin-message', message || '');
+  location.hash = '#/signin';
+}
+
+setUnauthorizedHandler((err) => {
+  if (location.hash !== '#/signin') signOut(`Your token was not accepted any more (${err.detail || err.title}). Sign in again.`);
+});
+
+function renderNav(route) {
+  const study = route.params.study;
+  const items = study
+    ? [
+        ['overview', 'Overview', link('s', study)],
+        ['upload', 'Upload', link('s', study, 'upload')],
+        ['devices', 'Devices & calibrations', link('s', study, 'devices')],
+        ['studies', 'Studies', link('studies')],
+      ]
+    : [];
+  mount(nav, items.map(([page, label, href]) => h('a', { href, 'aria-current': route.page === page ? 'page' : null }, label)));
+  mount(who, getToken()
+    ? h('button', { type: 'button', id: 'signout', onclick: () => signOut('Signed out.') }, 'Sign out')
+    : null);
+}
+
+async function render() {
+  if (cleanup) {
+    try {
+      cleanup();
+    } catch {
+      // a failing cleanup must not block navigation
+    }
+    cleanup = null;
+  }
+  const gen = ++generation;
+  let route = parseHash(location.hash);
+  if (!getToken() && route.page !== 'signin') {
+    location.hash = '#/signin';
+    return;
+  }
+  if (route.page === 'home') {
+    location.hash = '#/studies';
+    return;
+  }
+  renderNav(route);
+  if (route.page === 'notfound') {
+    mount(main, h('h1', {}, 'Page not found'), h('p', {}, h('a', { href: '#/studies' }, 'Go to the studies')));
+    return;
+  }
+  const page = PAGES[route.page];
+  mount(main, h('p', { class: 'muted', 'aria-busy': 'true' }, 'Loading…'));
+  const view = h('div', { class: 'page', 'data-page': route.page });
+  try {
+    const ctx = {
+      params: route.params,
+      query: route.query,
+      /** True once the user navigated away: long tasks stop updating the page. */
+      stale: () => gen !== generation,
+      onCleanup: (fn) => {
+        const prev = cleanup;
+        cleanup = () => {
+          if (prev) prev();
+          fn();
+        };
+      },
+    };
+    await page.render(view, ctx);
+    if (gen !== generation) return;
+    mount(main, view);
+    document.title = `${view.querySelector('h1')?.textContent || 'rotometer'} · rotometer`;
+  } catch (e) {
+    if (gen !== generation) return;
+    console.error(e);
+    mount(main, h('h1', {}, 'Something went wrong'), notice('error', e.message || String(e)),
+      h('p', {}, h('a', { href: '#/studies' }, 'Back to the studies')));
+  }
+}
+
+window.addEventListener('hashchange', render);
+render();

@@ -1,0 +1,310 @@
+// The dashboard in a real browser: the real server with seeded data, headless Chromium.
+// Sign in, upload a recording and see its job finish, open the recording view and find the turn
+// counts the API reports, the participant and cohort views with each participant's LI, the
+// devices page with a calibration upload; screenshots of every page in artifacts/screenshots/.
+
+import { after, before, describe, test } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { apiClient, contrastRatio, gzipCopy, launchBrowser, recordingFiles, screenshot, startServer } from './harness.mjs';
+import { fmtLI, fmtP, fmtInt } from '../../../web-static/js/format.js';
+
+const LEVELS = ['90', '180', '270', '360'];
+/** Laptop and tablet viewports, CSS px. */
+const LAPTOP = { width: 1366, height: 900 };
+const TABLET = { width: 820, height: 1180 };
+/** Time a page gets to show what the test looks for, ms. */
+const UI_TIMEOUT_MS = 30000;
+
+describe('dashboard', () => {
+  let server;
+  let api;
+  let browser;
+  let context;
+  let page;
+  let tmp;
+  const seed = {};
+  const pageErrors = [];
+
+  before(async () => {
+    tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'rotometer-browser-files-'));
+    server = await startServer();
+    api = apiClient(server.url, server.token);
+
+    // Study, two cohorts, five participants (the fifth gets its recording through the UI),
+    // one device.
+    seed.study = await api.post('/api/v1/studies', { name: 'Rotation bias pilot', description: 'browser test study' });
+    const s = seed.study.id;
+    seed.cohortA = await api.post(`/api/v1/studies/${s}/cohorts`, { name: 'Parkinson, left-dominant' });
+    seed.cohortB = await api.post(`/api/v1/studies/${s}/cohorts`, { name: 'controls' });
+    seed.participants = [];
+    for (const [code, cohort] of [['P01', seed.cohortA], ['P02', seed.cohortA], ['P03', seed.cohortB], ['P04', seed.cohortB], ['P05', seed.cohortA]]) {
+      seed.participants.push(await api.post(`/api/v1/studies/${s}/participants`, { code, cohort_id: cohort.id, handedness: 'right' }));
+    }
+    seed.device = await api.post(`/api/v1/studies/${s}/devices`, { serial: 'BELT-001', model: 'test logger', mounting: 'auto' });
+
+    // Five distinct recordings: four seeded through the API, one uploaded through the page.
+    seed.files = recordingFiles(path.join(tmp, 'rec'), 5);
+    seed.recordings = [];
+    for (let i = 0; i < 4; i++) {
+      const res = await api.upload(s, seed.participants[i].id, seed.files[i], { device: seed.device.id });
+      assert.equal(res.status, 201, `seed upload ${seed.files[i]}`);
+      seed.recordings.push(res.body.recording);
+      const job = await api.waitJob(res.body.job.id);
+      assert.equal(job.state, 'succeeded', `seed job of ${seed.files[i]}: ${job.error}`);
+    }
+
+    browser = await launchBrowser();
+    context = await browser.newContext({ viewport: LAPTOP, acceptDownloads: true });
+    page = await context.newPage();
+    page.setDefaultTimeout(UI_TIMEOUT_MS);
+    page.on('pageerror', (e) => pageErrors.push(`pageerror: ${e.message}`));
+    page.on('console', (m) => {
+      // The bad-token test provokes a 401 on purpose; the browser logs the failed request.
+      if (m.type() === 'error' && !/status of 401/.test(m.text())) pageErrors.push(`console: ${m.text()}`);
+    });
+  });
+
+  after(async () => {
+    await browser?.close();
+    await server?.stop();
+    if (tmp) fs.rmSync(tmp, { recursive: true, force: true });
+  });
+
+  test('a bad token is refused with a clear message; the right one signs in', async () => {
+    await page.goto(server.url + '/');
+    await page.waitForSelector('#token');
+    await page.fill('#token', 'rtm_not-a-real-token');
+    await page.click('#signin-submit');
+    const msg = page.locator('#signin-message .notice-error');
+    await msg.waitFor();
+    assert.match(await msg.innerText(), /not accepted/);
+    assert.equal(await page.evaluate(() => sessionStorage.getItem('rotometer.token')), null);
+    await screenshot(page, '01-signin-bad-token');
+
+    await page.fill('#token', server.token);
+    await page.click('#signin-submit');
+    // One study: straight to its overview.
+    await page.waitForSelector('[data-page="overview"] h1');
+    assert.equal(await page.locator('h1').innerText(), 'Rotation bias pilot');
+    assert.equal(await page.evaluate(() => sessionStorage.getItem('rotometer.token')), server.token);
+  });
+
+  test('the overview shows cohorts with participant counts, recordings, walking hours, jobs and warnings', async () => {
+    const rows = page.locator('#cohorts-table tbody tr');
+    assert.equal(await rows.count(), 2);
+    const a = await rows.filter({ hasText: 'Parkinson, left-dominant' }).locator('td').allInnerTexts();
+    const b = await rows.filter({ hasText: 'controls' }).locator('td').allInnerTexts();
+    assert.equal(a[1], '3', 'participants of cohort A');
+    assert.equal(a[2], '2', 'recordings of cohort A');
+    assert.equal(b[1], '2');
+    assert.equal(b[2], '2');
+    assert.equal(await page.locator('[data-card="recordings"] .num').innerText(), '4');
+    // Walking hours equal the sum of the results' walking time.
+    let walking = 0;
+    for (const r of seed.recordings) walking += (await api.get(`/api/v1/recordings/${r.id}/results`))[0].walking_s;
+    assert.equal(await page.locator('[data-card="walking hours"] .num').innerText(), (walking / 3600).toFixed(2));
+    await page.locator('#jobs-panel').getByText('No job is queued or running.').waitFor();
+    // The device has no calibration profile: every recording was analysed uncalibrated.
+    const missing = page.locator('.quality-group[data-kind="calibration_missing"] li');
+    assert.equal(await missing.count(), 4);
+    assert.equal(await page.locator('.quality-group[data-kind="device_uncalibrated"] li').count(), 1);
+    await page.locator('#warning-scan').getByText(/checked in 4 of 4/).waitFor();
+    await screenshot(page, '02-overview');
+  });
+
+  test('upload: per-file progress, the job runs to its result, a duplicate is shown as such', async () => {
+    await page.click('#nav >> text=Upload');
+    await page.waitForSelector('#upload-participant');
+    const p5 = seed.participants[4];
+    await page.selectOption('#upload-participant', p5.id);
+    await page.selectOption('#upload-device', seed.device.id);
+    // A new file (compressed, as CSV.gz when it is a CSV) and the bytes already seeded for P01.
+    const fresh = seed.files[4].endsWith('.csv') ? gzipCopy(seed.files[4], tmp) : seed.files[4];
+    await page.setInputFiles('#upload-files', [fresh, seed.files[0]]);
+    const freshRow = page.locator(`#upload-list tr[data-file="${path.basename(fresh)}"]`);
+    const dupRow = page.locator(`#upload-list tr[data-file="${path.basename(seed.files[0])}"]`);
+    // data-state is set when the job has finished, whichever way.
+    await page.waitForSelector(`#upload-list tr[data-file="${path.basename(fresh)}"][data-state]`, { timeout: 60000 });
+    assert.equal(await freshRow.getAttribute('data-state'), 'succeeded');
+    assert.equal(await freshRow.locator('[role="progressbar"]').first().getAttribute('aria-valuenow'), '100', 'upload bar full');
+    assert.equal(await freshRow.locator('[role="progressbar"]').nth(1).getAttribute('aria-valuenow'), '100', 'job bar full');
+    await dupRow.locator('.badge', { hasText: 'duplicate' }).waitFor();
+    assert.match(await dupRow.innerText(), new RegExp(`already uploaded as recording ${seed.recordings[0].id} of participant P01`));
+    seed.uploaded = await freshRow.getAttribute('data-recording');
+    assert.ok(seed.uploaded, 'the new recording id is on the row');
+    // The job really succeeded on the server, for P05.
+    const rec = await api.get(`/api/v1/recordings/${seed.uploaded}`);
+    assert.equal(rec.participant_id, p5.id);
+    const jobs = await api.get(`/api/v1/recordings/${seed.uploaded}/jobs`);
+    assert.equal(jobs[0].state, 'succeeded');
+    await screenshot(page, '03-upload');
+  });
+
+  test('the recording view shows the turn counts the API reports, with the chart', async () => {
+    await page.locator(`#upload-list tr[data-recording="${seed.uploaded}"] a`, { hasText: 'open recording' }).click();
+    await page.waitForSelector('[data-page="recording"][data-chart-ready="true"]');
+    const doc = await api.get(`/api/v1/recordings/${seed.uploaded}/result`);
+    let total = 0;
+    for (const level of LEVELS) {
+      const c = doc.counts[level];
+      const row = page.locator(`#counts-table tr[data-level="${level}"]`);
+      assert.equal(await row.locator('.count-left').innerText(), fmtInt(c.left), `left at ${level}°`);
+      assert.equal(await row.locator('.count-right').innerText(), fmtInt(c.right), `right at ${level}°`);
+      assert.equal(await row.locator('.li').innerText(), fmtLI(c.laterality_index), `LI at ${level}°`);
+      total += c.left + c.right;
+    }
+    assert.ok(total > 0, 'the recording has turns');
+    assert.equal(doc.turns.length, total);
+    assert.match(await page.locator('#events').innerText(), new RegExp(`${fmtInt(total)} turn events`));
+    assert.match(await page.locator('#method').innerText(), new RegExp(doc.method.name.toUpperCase()));
+    assert.match(await page.locator('#calibration-used').innerText(), /uncalibrated/);
+    // The chart canvas is drawn and zooming narrows the range.
+    const canvas = page.locator('#heading-chart canvas');
+    assert.ok((await canvas.boundingBox()).width > 600);
+    const before = await page.locator('#decimation-note').innerText();
+    await page.click('button:has-text("Zoom in")');
+    await page.waitForFunction((b) => document.querySelector('#decimation-note').textContent !== b, before);
+    await screenshot(page, '04-recording');
+  });
+
+  test('left and right have one colour each, the same on every page, with 4.5:1 contrast', async () => {
+    const colours = async () => page.evaluate(() => {
+      const cs = getComputedStyle(document.documentElement);
+      const left = document.querySelector('.c-left');
+      const right = document.querySelector('.c-right');
+      return {
+        left: cs.getPropertyValue('--left').trim(),
+        right: cs.getPropertyValue('--right').trim(),
+        leftText: left && getComputedStyle(left).color,
+        rightText: right && getComputedStyle(right).color,
+      };
+    });
+    const onRecording = await colours();
+    assert.ok(contrastRatio(onRecording.left, '#ffffff') >= 4.5, `left ${onRecording.left}`);
+    assert.ok(contrastRatio(onRecording.right, '#ffffff') >= 4.5, `right ${onRecording.right}`);
+    assert.notEqual(onRecording.left, onRecording.right);
+    assert.equal(contrastRatio(onRecording.leftText, onRecording.left), 1);
+    assert.equal(contrastRatio(onRecording.rightText, onRecording.right), 1);
+    await page.goto(`${server.url}/#/s/${seed.study.id}/c/${seed.cohortA.id}`);
+    await page.waitForSelector('#cohort-dots');
+    const onCohort = await colours();
+    assert.deepEqual(onCohort, onRecording);
+  });
+
+  test('the participant view pools counts with binomial p, lists recordings and LI per day', async () => {
+    const p1 = seed.participants[0];
+    await page.goto(`${server.url}/#/s/${seed.study.id}/p/${p1.id}`);
+    await page.waitForSelector('#pooled-table');
+    const sum = await api.get(`/api/v1/studies/${seed.study.id}/participants/${p1.id}/summary`);
+    const rows = page.locator('#pooled-table tbody tr');
+    assert.equal(await rows.count(), sum.levels.length);
+    for (let i = 0; i < sum.levels.length; i++) {
+      const l = sum.levels[i];
+      const row = rows.nth(i);
+      assert.equal(await row.locator('.count-left').innerText(), fmtInt(l.left));
+      assert.equal(await row.locator('.count-right').innerText(), fmtInt(l.right));
+      assert.equal(await row.locator('.li').innerText(), fmtLI(l.laterality_index));
+      assert.equal(await row.locator('.binomial-p').innerText(), fmtP(l.binomial_p));
+    }
+    assert.equal(await page.locator('#recordings-table tbody tr').count(), 1);
+    assert.equal(await page.locator('#li-per-day .dot').count(), sum.levels[0].laterality_index === null ? 0 : 1);
+    await screenshot(page, '05-participant');
+  });
+
+  test('the cohort view shows each participant’s LI, mean with CI and the Wilcoxon result', async () => {
+    await page.goto(`${server.url}/#/s/${seed.study.id}/c/${seed.cohortA.id}`);
+    await page.waitForSelector('#cohort-participants');
+    const sum = await api.get(`/api/v1/studies/${seed.study.id}/cohorts/${seed.cohortA.id}/summary`);
+    // P01, P02 (seeded) and P05 (uploaded above) have analysed recordings.
+    assert.deepEqual(sum.participant_summaries.map((p) => p.code).sort(), ['P01', 'P02', 'P05']);
+    for (const p of sum.participant_summaries) {
+      const row = page.locator(`#cohort-participants tr[data-code="${p.code}"]`);
+      for (const l of p.levels) {
+        assert.equal(await row.locator(`.li[data-level="${l.level_deg}"]`).innerText(), fmtLI(l.laterality_index), `${p.code} LI at ${l.level_deg}°`);
+        const dot = page.locator(`#cohort-dots .dot[data-code="${p.code}"]`);
+        assert.ok(await dot.count() >= (l.laterality_index === null ? 0 : 1));
+      }
+    }
+    const level90 = sum.levels.find((l) => l.level_deg === 90);
+    const withLi = sum.participant_summaries.filter((p) => p.levels.find((l) => l.level_deg === 90)?.laterality_index !== null).length;
+    assert.equal(level90.n, withLi);
+    const statsRow = page.locator('#cohort-stats tbody tr').first();
+    if (level90.wilcoxon) assert.match(await statsRow.locator('.wilcoxon').innerText(), new RegExp(`p = ${fmtP(level90.wilcoxon.p_value).replace(/[.<]/g, '\\$&')}`));
+    assert.match(await statsRow.locator('.mean-li').innerText(), new RegExp(`^\\${fmtLI(level90.mean_li).replace('.', '\\.')}`));
+    await screenshot(page, '06-cohort');
+
+    // The export buttons download CSV.
+    const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#export-summary')]);
+    const text = fs.readFileSync(await dl.path(), 'utf8');
+    assert.match(text.split('\n')[0], /^participant_code,cohort,recordings,walking_hours,level_deg,left,right,laterality_index/);
+    const [dl2] = await Promise.all([page.waitForEvent('download'), page.click('#export-cohort')]);
+    const cohortCsv = fs.readFileSync(await dl2.path(), 'utf8').trim().split('\r\n');
+    assert.equal(cohortCsv.length, 1 + sum.participant_summaries.length);
+  });
+
+  test('two cohorts are compared with the rank-sum test', async () => {
+    await page.selectOption('#compare-with', seed.cohortB.id);
+    await page.waitForSelector('#compare-table');
+    const cmp = await api.get(`/api/v1/studies/${seed.study.id}/compare?a=${seed.cohortA.id}&b=${seed.cohortB.id}`);
+    const rows = page.locator('#compare-table tbody tr');
+    assert.equal(await rows.count(), cmp.levels.length);
+    for (let i = 0; i < cmp.levels.length; i++) {
+      const l = cmp.levels[i];
+      const text = await rows.nth(i).innerText();
+      if (l.mann_whitney) assert.ok(text.includes(`p = ${fmtP(l.mann_whitney.p_value)}`), `${text} has p of ${l.level_deg}°`);
+    }
+    // Both cohorts' participants are dots: A as circles, B as squares.
+    assert.ok(await page.locator('#cohort-dots .dot circle').count() >= 1);
+    assert.ok(await page.locator('#cohort-dots .dot rect').count() >= 1);
+    await screenshot(page, '07-cohort-compare');
+  });
+
+  test('devices and calibrations: a profile JSON upload adds a version with its quality report', async () => {
+    await page.click('#nav >> text=Devices & calibrations');
+    await page.waitForSelector('#devices-table');
+    await page.locator('#device-detail .notice-warn').waitFor();
+    const profile = {
+      schema_version: 1,
+      device_id: 'BELT-001',
+      calibrated_at: '2026-01-01T00:00:00Z',
+      accelerometer: { k: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], b: [0, 0, 0] },
+      gyroscope: { k: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], b: [0.45, 0, 0] },
+      quality: { verdict: { passed: true, magnetometer_passed: false, reasons: [{ code: 'mag_no_coverage', sensor: 'magnetometer', fatal: false, message: 'magnetometer not calibrated in this test profile' }] } },
+    };
+    const file = path.join(tmp, 'profile.json');
+    fs.writeFileSync(file, JSON.stringify(profile));
+    await page.setInputFiles('#calibration-file', file);
+    await page.click('#calibration-submit');
+    await page.locator('#calibration-message .notice-ok').waitFor();
+    await page.waitForSelector('#profiles-table');
+    assert.equal(await page.locator('#profiles-table tbody tr').count(), 1);
+    assert.match(await page.locator('#profiles-table tbody tr').innerText(), /v1/);
+    await page.locator('#quality-summary').getByText('magnetometer not calibrated in this test profile').waitFor();
+    const list = await api.get(`/api/v1/devices/${seed.device.id}/calibrations`);
+    assert.equal(list.items.length, 1);
+    await screenshot(page, '08-devices');
+  });
+
+  test('tablet width: no page scrolls sideways', async () => {
+    await page.setViewportSize(TABLET);
+    for (const [name, hash, ready] of [
+      ['overview', `#/s/${seed.study.id}`, '#cohorts-table'],
+      ['recording', `#/s/${seed.study.id}/r/${seed.uploaded}`, '[data-chart-ready="true"]'],
+      ['cohort', `#/s/${seed.study.id}/c/${seed.cohortA.id}`, '#cohort-dots'],
+    ]) {
+      await page.goto(`${server.url}/${hash}`);
+      await page.waitForSelector(ready);
+      const overflow = await page.evaluate(() => document.documentElement.scrollWidth - document.documentElement.clientWidth);
+      assert.ok(overflow <= 0, `${name} overflows by ${overflow} px at ${TABLET.width} px`);
+      await screenshot(page, `09-tablet-${name}`);
+    }
+    await page.setViewportSize(LAPTOP);
+  });
+
+  test('no script error on any page', () => {
+    assert.deepEqual(pageErrors, []);
+  });
+});

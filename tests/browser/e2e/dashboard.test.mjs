@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { apiClient, contrastRatio, gzipCopy, launchBrowser, recordingFiles, screenshot, startServer } from './harness.mjs';
+import { apiClient, contrastRatio, launchBrowser, recordingFiles, screenshot, startServer } from './harness.mjs';
 import { fmtLI, fmtP, fmtInt } from '../../../web-static/js/format.js';
 
 const LEVELS = ['90', '180', '270', '360'];
@@ -27,6 +27,7 @@ describe('dashboard', () => {
   let tmp;
   const seed = {};
   const pageErrors = [];
+  const failedRequests = [];
 
   before(async () => {
     tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'rotometer-browser-files-'));
@@ -62,8 +63,11 @@ describe('dashboard', () => {
     page.setDefaultTimeout(UI_TIMEOUT_MS);
     page.on('pageerror', (e) => pageErrors.push(`pageerror: ${e.message}`));
     page.on('console', (m) => {
-      // The bad-token test provokes a 401 on purpose; the browser logs the failed request.
-      if (m.type() === 'error' && !/status of 401/.test(m.text())) pageErrors.push(`console: ${m.text()}`);
+      // Failed requests are checked below from the responses themselves.
+      if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) pageErrors.push(`console: ${m.text()}`);
+    });
+    page.on('response', (r) => {
+      if (r.status() >= 400) failedRequests.push(`${r.status()} ${r.request().method()} ${new URL(r.url()).pathname}`);
     });
   });
 
@@ -115,17 +119,20 @@ describe('dashboard', () => {
     await screenshot(page, '02-overview');
   });
 
-  test('upload: per-file progress, the job runs to its result, a duplicate is shown as such', async () => {
+  test('upload: per-file progress, the job runs to its result, a duplicate and a bad file are shown as such', async () => {
     await page.click('#nav >> text=Upload');
     await page.waitForSelector('#upload-participant');
     const p5 = seed.participants[4];
     await page.selectOption('#upload-participant', p5.id);
     await page.selectOption('#upload-device', seed.device.id);
-    // A new file (compressed, as CSV.gz when it is a CSV) and the bytes already seeded for P01.
-    const fresh = seed.files[4].endsWith('.csv') ? gzipCopy(seed.files[4], tmp) : seed.files[4];
-    await page.setInputFiles('#upload-files', [fresh, seed.files[0]]);
+    // A new file, the bytes already seeded for P01, and a file the server must reject.
+    const fresh = seed.files[4];
+    const bad = path.join(tmp, 'broken.csv');
+    fs.writeFileSync(bad, 't_s,acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps\n0.00,1,0,0,0,0,0\n0.01,not-a-number,0,0,0,0,0\n');
+    await page.setInputFiles('#upload-files', [fresh, seed.files[0], bad]);
     const freshRow = page.locator(`#upload-list tr[data-file="${path.basename(fresh)}"]`);
     const dupRow = page.locator(`#upload-list tr[data-file="${path.basename(seed.files[0])}"]`);
+    const badRow = page.locator('#upload-list tr[data-file="broken.csv"]');
     // data-state is set when the job has finished, whichever way.
     await page.waitForSelector(`#upload-list tr[data-file="${path.basename(fresh)}"][data-state]`, { timeout: 60000 });
     assert.equal(await freshRow.getAttribute('data-state'), 'succeeded');
@@ -133,6 +140,9 @@ describe('dashboard', () => {
     assert.equal(await freshRow.locator('[role="progressbar"]').nth(1).getAttribute('aria-valuenow'), '100', 'job bar full');
     await dupRow.locator('.badge', { hasText: 'duplicate' }).waitFor();
     assert.match(await dupRow.innerText(), new RegExp(`already uploaded as recording ${seed.recordings[0].id} of participant P01`));
+    // The rejection names the file, the line and the field.
+    await badRow.locator('.badge', { hasText: 'rejected' }).waitFor();
+    assert.match(await badRow.innerText(), /broken\.csv.*line 3.*acc_x_g/s);
     seed.uploaded = await freshRow.getAttribute('data-recording');
     assert.ok(seed.uploaded, 'the new recording id is on the row');
     // The job really succeeded on the server, for P05.
@@ -304,7 +314,12 @@ describe('dashboard', () => {
     await page.setViewportSize(LAPTOP);
   });
 
-  test('no script error on any page', () => {
+  test('no script error on any page, and no failed request but the provoked ones', () => {
     assert.deepEqual(pageErrors, []);
+    // The bad token (401 on /me) and the broken file (422 on its upload), nothing else.
+    assert.deepEqual(failedRequests.map((r) => r.replace(/\/st_\w+\/participants\/pa_\w+\//, '/S/participants/P/')), [
+      '401 GET /api/v1/me',
+      '422 PUT /api/v1/studies/S/participants/P/recordings',
+    ]);
   });
 });

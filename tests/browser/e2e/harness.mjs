@@ -10,7 +10,6 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import zlib from 'node:zlib';
 import { chromium } from 'playwright-core';
 
 export const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../..');
@@ -137,8 +136,9 @@ export function hasSimulate() {
 /**
  * `count` recordings with distinct bytes (the server stores identical bytes once per study),
  * written into `dir`: simulated walks (`rotometer simulate --preset walk --seed N`) where the
- * binary has the command, else the real shared recordings (HA_001 CSVs, the AX6 CWA files) and
- * gzip-compressed copies of the CSVs. Returns absolute paths.
+ * binary has that command, else the real shared HA_001 recordings (canonical CSV) and leading
+ * parts of the longest one (first 80 %, 60 %, … of its rows: real data with other counts).
+ * Returns absolute paths.
  */
 export function recordingFiles(dir, count) {
   fs.mkdirSync(dir, { recursive: true });
@@ -149,25 +149,20 @@ export function recordingFiles(dir, count) {
       return out;
     });
   }
-  const csvs = ['mobilised-lab-ha001/HA_001_Test11_Trial1.csv', 'mobilised-lab-ha001/HA_001_Test5_Trial1.csv', 'mobilised-lab-ha001/HA_001_Test5_Trial2.csv']
-    .map((p) => path.join(SHARED, p));
-  const cwas = ['axivity/HA_001_Test11_Trial1.ax6.cwa', 'axivity/skdh-ax6-sample.cwa'].map((p) => path.join(SHARED, p));
-  for (const f of [...csvs, ...cwas]) need(f, 'shared recording');
-  const gz = csvs.map((f) => {
-    const out = path.join(dir, `${path.basename(f)}.gz`);
-    fs.writeFileSync(out, zlib.gzipSync(fs.readFileSync(f)));
-    return out;
-  });
-  const all = [...csvs, ...cwas, ...gz];
-  if (count > all.length) throw new Error(`only ${all.length} distinct shared recordings, ${count} asked`);
-  return all.slice(0, count);
-}
-
-/** A gzip-compressed copy of `file` (the upload test sends a CSV.gz). */
-export function gzipCopy(file, dir) {
-  const out = path.join(dir, `${path.basename(file)}.gz`);
-  fs.writeFileSync(out, zlib.gzipSync(fs.readFileSync(file)));
-  return out;
+  const base = path.join(SHARED, 'mobilised-lab-ha001');
+  const csvs = ['HA_001_Test11_Trial1.csv', 'HA_001_Test5_Trial1.csv', 'HA_001_Test5_Trial2.csv'].map((f) => path.join(base, f));
+  for (const f of csvs) need(f, 'shared recording');
+  const out = [...csvs];
+  const lines = fs.readFileSync(csvs[0], 'utf8').trimEnd().split('\n');
+  for (let k = 1; out.length < count; k++) {
+    const frac = 1 - 0.2 * k;
+    if (frac < 0.2) throw new Error(`only ${out.length} distinct shared recordings, ${count} asked`);
+    const keep = Math.round((lines.length - 1) * frac);
+    const file = path.join(dir, `HA_001_Test11_Trial1-first${Math.round(frac * 100)}pct.csv`);
+    fs.writeFileSync(file, `${lines.slice(0, 1 + keep).join('\n')}\n`);
+    out.push(file);
+  }
+  return out.slice(0, count);
 }
 
 /** Headless Debian Chromium through playwright-core. */

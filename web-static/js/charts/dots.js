@@ -53,17 +53,23 @@ export function dotPlot(rows, { title = 'Laterality index per participant' } = {
       const yc = y0 + gH * (gi + 0.5);
       const shape = SHAPES[gi % SHAPES.length];
       if (row.groups.length > 1) {
-        svg.appendChild(h('text', { x: 8, y: yc + (gi === 0 ? -4 : 14), 'font-size': 11, fill: pal.muted }, `${shapeGlyph(shape)} ${g.name}`));
+        svg.appendChild(h('text', { x: 8, y: yc + (gi === 0 ? -4 : 14), 'font-size': 11, fill: pal.muted }, `${shapeGlyph(shape)} ${shorten(g.name, 22)}`));
       }
       // CI whisker and mean.
       if (g.ci && Number.isFinite(g.ci.lower) && Number.isFinite(g.ci.upper)) {
+        // An interval reaching past ±1 (small n) ends in an arrow instead of a cap, so the
+        // axis end is not mistaken for the interval's end.
         const lo = xOf(clamp(g.ci.lower));
         const hi = xOf(clamp(g.ci.upper));
+        const yw = yc + 12;
+        const end = (x, clipped, dir) => (clipped
+          ? h('path', { d: `M${x},${yw} l${-dir * 7},-5 l0,10 z`, fill: pal.fg })
+          : h('line', { x1: x, x2: x, y1: yw - 5, y2: yw + 5, stroke: pal.fg, 'stroke-width': 2 }));
         svg.appendChild(h('g', { class: 'ci', dataset: { lower: g.ci.lower, upper: g.ci.upper } },
           h('title', {}, `${g.name}: 95 % CI of the mean ${fmtLI(g.ci.lower)} … ${fmtLI(g.ci.upper)}`),
-          h('line', { x1: lo, x2: hi, y1: yc + 12, y2: yc + 12, stroke: pal.fg, 'stroke-width': 2 }),
-          h('line', { x1: lo, x2: lo, y1: yc + 7, y2: yc + 17, stroke: pal.fg, 'stroke-width': 2 }),
-          h('line', { x1: hi, x2: hi, y1: yc + 7, y2: yc + 17, stroke: pal.fg, 'stroke-width': 2 })));
+          h('line', { x1: lo, x2: hi, y1: yw, y2: yw, stroke: pal.fg, 'stroke-width': 2 }),
+          end(lo, g.ci.lower < -1, -1),
+          end(hi, g.ci.upper > 1, 1)));
       }
       if (Number.isFinite(g.mean)) {
         const xm = xOf(clamp(g.mean));
@@ -82,11 +88,24 @@ export function dotPlot(rows, { title = 'Laterality index per participant' } = {
         const dy = (k % 2 === 0 ? -1 : 1) * Math.ceil(k / 2) * 7;
         const node = marker(shape, x, yc - 2 + dy, 5.5, '#2b333d');
         const dot = h('g', { class: 'dot', dataset: { code: p.label, li: p.li } }, h('title', {}, `${p.label}: LI ${fmtLI(p.li)}`), node);
-        svg.appendChild(p.href ? h('a', { href: p.href }, dot) : dot);
+        svg.appendChild(p.href ? svgLink(p.href, dot) : dot);
       }
     });
   });
   return svg;
+}
+
+/** An SVG <a> (h('a') would make an HTML anchor, which SVG does not render). */
+function svgLink(href, child) {
+  const a = document.createElementNS('http://www.w3.org/2000/svg', 'a');
+  a.setAttribute('href', href);
+  a.appendChild(child);
+  return a;
+}
+
+/** A name cut to `n` characters with an ellipsis (row labels have ~150 px). */
+function shorten(name, n) {
+  return name.length > n ? `${name.slice(0, n - 1)}…` : name;
 }
 
 function clamp(v) {

@@ -137,6 +137,7 @@ export function headingChart(container, { heading, turns, segments, levels, onRa
     ctx.fillStyle = pal.fg;
     ctx.font = `${11 * px}px system-ui, sans-serif`;
     ctx.textBaseline = 'middle';
+    ctx.textAlign = 'left'; // uPlot leaves the axes' alignment on the context
     LEVELS.forEach((lvl, i) => {
       const y = laneTop + (i + 0.5) * laneH;
       const label = `${lvl}°`;
@@ -160,7 +161,7 @@ export function headingChart(container, { heading, turns, segments, levels, onRa
         if (v === null) continue;
         const x = u.valToPos(t.end_s, 'x', true);
         const y = u.valToPos(v, 'y', true);
-        const size = (3 + LEVELS.indexOf(t.level_deg) * 1.3) * px;
+        const size = (5 + LEVELS.indexOf(t.level_deg) * 1.5) * px;
         ctx.fillStyle = t.direction === 'left' ? pal.left : pal.right;
         ctx.strokeStyle = '#fff';
         ctx.lineWidth = px;
@@ -170,17 +171,30 @@ export function headingChart(container, { heading, turns, segments, levels, onRa
     }
   };
 
+  // Re-decimation after a zoom. uPlot computes which data indices are visible only when the x
+  // scale is set, so after swapping the data the same x range is set again; `applied` marks that
+  // echo so the setScale hook does not start another round.
   let pending = 0;
+  let applied = null;
   const redecimate = () => {
     if (pending) return;
     pending = requestAnimationFrame(() => {
       pending = 0;
       const { min, max } = u.scales.x;
-      u.setData(decimated(min, max), false);
-      const [ymin, ymax] = yRange();
-      u.setScale('y', { min: ymin, max: ymax });
+      applied = { min, max };
+      u.batch(() => {
+        u.setData(decimated(min, max), false);
+        u.setScale('x', { min, max });
+        const [ymin, ymax] = yRange();
+        u.setScale('y', { min: ymin, max: ymax });
+      });
       if (onRange) onRange(min, max);
     });
+  };
+  const onSetScale = (uu, key) => {
+    if (key !== 'x') return;
+    if (applied && uu.scales.x.min === applied.min && uu.scales.x.max === applied.max) return;
+    redecimate();
   };
 
   const opts = {
@@ -193,9 +207,10 @@ export function headingChart(container, { heading, turns, segments, levels, onRa
     axes: [
       {
         label: 'time from the recording start (h:mm:ss)',
+        space: 80,
         values: (u, splits) => {
           const span = u.scales.x.max - u.scales.x.min;
-          return splits.map((v) => fmtClock(v, span < 60));
+          return splits.map((v) => fmtClock(v, span < 20));
         },
         stroke: pal.fg,
         grid: { stroke: '#e6e9ed', width: 1 },
@@ -224,7 +239,7 @@ export function headingChart(container, { heading, turns, segments, levels, onRa
     hooks: {
       drawClear: [shade],
       draw: [lanes],
-      setScale: [(u, key) => { if (key === 'x') redecimate(); }],
+      setScale: [(uu, key) => onSetScale(uu, key)],
     },
   };
 

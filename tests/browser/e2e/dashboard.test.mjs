@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { apiClient, contrastRatio, launchBrowser, recordingFiles, screenshot, startServer } from './harness.mjs';
+import { SCREENSHOTS, apiClient, contrastRatio, launchBrowser, recordingFiles, screenshot, startServer } from './harness.mjs';
 import { fmtLI, fmtP, fmtInt } from '../../../web-static/js/format.js';
 
 const LEVELS = ['90', '180', '270', '360'];
@@ -312,6 +312,63 @@ describe('dashboard', () => {
       await screenshot(page, `09-tablet-${name}`);
     }
     await page.setViewportSize(LAPTOP);
+  });
+
+  test('a 24-hour heading series is decimated to the plot width and re-decimated on zoom', async (t) => {
+    // The chart module on its own, with a synthetic day at the server's 5 Hz (432 000 points)
+    // and 3 000 turns: what is drawn must stay bounded by the pixel width whatever the length.
+    await page.goto(`${server.url}/#/studies`);
+    await page.waitForSelector('#studies-table');
+    const r = await page.evaluate(async () => {
+      const { headingChart } = await import('/js/charts/heading.js');
+      const rate = 5;
+      const n = 24 * 3600 * rate;
+      const deg = new Float64Array(n);
+      let h = 0;
+      for (let i = 0; i < n; i++) {
+        h += Math.sin(i / 700) * 0.4 + (i % 9000 === 0 ? 180 : 0);
+        deg[i] = h;
+      }
+      const turns = Array.from({ length: 3000 }, (_, k) => {
+        const end = (k + 1) * 28.7;
+        return { level_deg: [90, 180, 270, 360][k % 4], direction: k % 3 ? 'right' : 'left', start_s: end - 4, end_s: end, angle_deg: 0 };
+      });
+      const box = document.createElement('div');
+      box.style.width = '1200px';
+      document.body.appendChild(box);
+      const frame = () => new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res)));
+      const t0 = performance.now();
+      const chart = headingChart(box, { heading: { t0_s: 0, rate_hz: rate, deg }, turns, segments: [{ start_s: 0, end_s: 43200 }], levels: new Set([90, 180, 270, 360]) });
+      await frame();
+      const firstMs = performance.now() - t0;
+      const whole = { points: chart.drawnPoints(), range: chart.range(), width: chart.uplot.bbox.width / devicePixelRatio };
+      const t1 = performance.now();
+      chart.zoom(3600, 7200);
+      await frame();
+      const zoomMs = performance.now() - t1;
+      const zoomed = { points: chart.drawnPoints(), range: chart.range() };
+      chart.zoom(3600, 3660);
+      await frame();
+      const minute = { points: chart.drawnPoints(), range: chart.range() };
+      chart.reset();
+      await frame();
+      box.id = 'long-chart';
+      window.longChart = chart;
+      return { n, whole, zoomed, minute, firstMs, zoomMs };
+    });
+    const maxPoints = 2 * Math.ceil(r.whole.width) + 4;
+    assert.deepEqual(r.whole.range, [0, (r.n - 1) / 5]);
+    assert.ok(r.whole.points <= maxPoints && r.whole.points > 500, `whole day: ${r.whole.points} points for ${r.whole.width} px`);
+    assert.deepEqual(r.zoomed.range, [3600, 7200]);
+    assert.ok(r.zoomed.points <= maxPoints && r.zoomed.points > 500, `2 h: ${r.zoomed.points} points`);
+    // One minute at 5 Hz is 300 samples: every one is drawn (plus the neighbours at the edges).
+    assert.ok(r.minute.points >= 300 && r.minute.points <= 304, `1 min: ${r.minute.points} points`);
+    await page.locator('#long-chart').screenshot({ path: path.join(SCREENSHOTS, '10-heading-24h.png') });
+    await page.evaluate(() => {
+      window.longChart.destroy();
+      document.getElementById('long-chart').remove();
+    });
+    t.diagnostic(`24-h series (${r.n} points): first draw ${r.firstMs.toFixed(0)} ms, zoom to 1 h ${r.zoomMs.toFixed(0)} ms in headless Chromium (not asserted)`);
   });
 
   test('no script error on any page, and no failed request but the provoked ones', () => {

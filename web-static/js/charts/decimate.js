@@ -6,9 +6,6 @@
 // no turn peak disappears — plain subsampling would drop narrow excursions. Pure function,
 // unit-tested in tests/browser/unit/decimate.test.mjs.
 
-/** Default number of buckets per CSS pixel of plot width (1 = one min/max pair per column). */
-export const BUCKETS_PER_PIXEL = 1;
-
 /**
  * Index range [i0, i1] (inclusive) of the samples of a series starting at `t0_s` with `rate_hz`
  * and `n` samples that cover [xmin, xmax], widened by one sample on each side so lines run to

@@ -69,8 +69,13 @@ export function headingChart(container, { heading, turns, segments, levels, onRa
     return min + (max - min) * LANE_FRACTION;
   }
 
+  // The uPlot instance (null while it is being constructed).
+  let u = null;
+
   function decimated(min, max) {
-    const d = decimateMinMax(t0, rate, values, min, max, width());
+    // One min/max pair per pixel column of the plot area (the container until it is laid out).
+    const cols = u && u.bbox.width > 0 ? Math.ceil(u.bbox.width / dpr()) : width();
+    const d = decimateMinMax(t0, rate, values, min, max, cols);
     if (Number.isFinite(d.ymin)) visible = { ymin: d.ymin, ymax: d.ymax };
     return [d.x, d.y];
   }
@@ -243,7 +248,7 @@ export function headingChart(container, { heading, turns, segments, levels, onRa
     },
   };
 
-  const u = new uPlot(opts, decimated(t0, tEnd), container);
+  u = new uPlot(opts, decimated(t0, tEnd), container);
   u.setScale('x', { min: t0, max: tEnd });
 
   const zoom = (min, max) => {

@@ -155,3 +155,85 @@ pub fn detect_segments<'a>(
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sample::Sample;
+    use std::f64::consts::PI;
+
+    /// Upright walking at 1.8 steps/s in `[a, b)`, standing still elsewhere, 100 Hz, with the
+    /// samples in `[gap.0, gap.1)` missing.
+    fn walk(total_s: f64, walks: &[(f64, f64)], gap: (f64, f64)) -> Vec<Sample> {
+        (0..(total_s * 100.0) as usize)
+            .map(|k| k as f64 / 100.0)
+            .filter(|t| !(gap.0..gap.1).contains(t))
+            .map(|t| {
+                let w = walks.iter().any(|&(a, b)| (a..b).contains(&t));
+                let v = if w { 0.2 * (2.0 * PI * 1.8 * t).sin() } else { 0.0 };
+                Sample {
+                    t_s: t,
+                    acc_g: [0.0, 0.0, 1.0 + v],
+                    gyr_dps: [0.0; 3],
+                    mag_ut: None,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_gap_ends_the_segment_and_the_next_one_starts_with_a_flag() {
+        // One walk 5–25 s with a 1.5 s hole at 14 s (longer than max_gap_s = 0.5 s): two
+        // segments, never merged across the gap, each flagged at its first sample.
+        let samples = walk(30.0, &[(5.0, 25.0)], (14.0, 15.5));
+        let mut amb = Ambulation::new(AmbulationParams::default()).unwrap();
+        let mut out = Vec::new();
+        for s in &samples {
+            amb.push(s.t_s, s.acc_g, s.gyr_dps, 0.0);
+            while let Some(g) = amb.pop() {
+                out.push(g);
+            }
+        }
+        amb.finish();
+        while let Some(g) = amb.pop() {
+            out.push(g);
+        }
+        let segs = amb.segments();
+        assert_eq!(segs.len(), 2, "{segs:?}");
+        assert!(segs[0].end_s < 14.0 && segs[1].start_s >= 15.5, "{segs:?}");
+        assert!(
+            (segs[0].start_s - 5.0).abs() < 0.5 && (segs[1].end_s - 25.0).abs() < 0.5,
+            "{segs:?}"
+        );
+        let starts: Vec<f64> = out.iter().filter(|g| g.segment_start).map(|g| g.t_s).collect();
+        assert_eq!(starts.len(), 2);
+        assert!(starts[1] >= 15.5);
+        assert_eq!(out.len(), samples.len());
+        // Steps: 1.8/s over the walking time on both sides of the gap, within 3 steps each.
+        let want = [(14.0 - 5.0) * 1.8, (25.0 - 15.5) * 1.8];
+        for (s, w) in segs.iter().zip(want) {
+            assert!((s.steps as f64 - w).abs() <= 3.0, "{s:?} vs {w}");
+        }
+    }
+
+    #[test]
+    fn without_steps_nothing_is_walking_and_decisions_still_advance() {
+        let samples = walk(60.0, &[], (f64::NAN, f64::NAN));
+        let mut det = WalkingDetector::new(AmbulationParams::default()).unwrap();
+        for s in &samples {
+            det.push(s.t_s, s.acc_g, s.gyr_dps);
+            assert!(det.decided_until_s() >= s.t_s - det.max_delay_s());
+        }
+        det.finish();
+        assert!(det.pop_event().is_none());
+        assert_eq!(det.decided_until_s(), f64::INFINITY);
+    }
+
+    #[test]
+    fn mode_parses() {
+        assert_eq!("OFF".parse::<AmbulationMode>(), Ok(AmbulationMode::Off));
+        assert_eq!("on".parse::<AmbulationMode>(), Ok(AmbulationMode::On));
+        assert!("maybe".parse::<AmbulationMode>().is_err());
+        assert_eq!(serde_json::to_string(&AmbulationMode::Off).unwrap(), "\"off\"");
+    }
+}

@@ -78,6 +78,8 @@ impl SegmentAssembler {
     /// A new stretch of data starts at `t_s` (recording start or after a gap).
     pub(crate) fn start_epoch(&mut self, t_s: f64) {
         self.epoch_start_s = t_s;
+        // Nothing exists before the first sample of a stretch: all of that is decided.
+        self.decided_s = self.decided_s.max(t_s);
     }
 
     fn confirm_if_long(&mut self) {

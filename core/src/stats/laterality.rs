@@ -495,6 +495,7 @@ mod tests {
                     mode: "off".into(),
                     initial_dps: [0.0; 3],
                     rest_windows: 0,
+                    max_drift_dps: 0.0,
                 },
                 counter: Default::default(),
                 max_gap_s: 1.0,

@@ -31,8 +31,9 @@ pub struct Args {
     /// `auto` (vertical axis from gravity) or signed sensor axes for body x,y,z, e.g. `-z,y,x`.
     #[arg(long, default_value = "auto")]
     pub mounting: MountingSpec,
-    /// `auto`: estimate the gyroscope zero-rate offset from motionless periods; `off`: do not.
-    /// Default auto (off for --method raw).
+    /// `auto`: estimate the gyroscope zero-rate offset from motionless periods (running mean);
+    /// `track`: re-estimate it at each rest period and interpolate between them (120 s
+    /// look-ahead); `off`: do not. Default auto (off for --method raw).
     #[arg(long, value_parser = parse_bias)]
     pub gyro_bias: Option<GyroBiasMode>,
     /// Print one JSON document instead of the table.
@@ -57,7 +58,8 @@ fn parse_bias(s: &str) -> Result<GyroBiasMode, String> {
     match s {
         "auto" => Ok(GyroBiasMode::Auto),
         "off" => Ok(GyroBiasMode::Off),
-        _ => Err(format!("'{s}': expected auto or off")),
+        "track" => Ok(GyroBiasMode::Track),
+        _ => Err(format!("'{s}': expected auto, off or track")),
     }
 }
 
@@ -104,7 +106,10 @@ impl<W: Write> Observer for HeadingCsv<W> {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let config = args.config()?;
     // Parsing runs on a second thread, overlapping the sequential filter chain.
-    let mut source = rotometer_core::source_thread::ThreadedSource::spawn(open_recording_mapped(&args.file, args.mapping.as_deref())?);
+    let mut source = rotometer_core::source_thread::ThreadedSource::spawn(open_recording_mapped(
+        &args.file,
+        args.mapping.as_deref(),
+    )?);
     let report = match &args.heading_out {
         Some(path) => {
             // Written to a temporary name and renamed at the end: never a half-written file.
@@ -159,7 +164,7 @@ pub fn write_table(out: &mut impl Write, r: &AnalysisReport) -> std::io::Result<
     let m = &r.method;
     writeln!(
         out,
-        "method {} (β = {}; {}), mounting {} [{}], gyro offset {} {:?} °/s from {} rest window(s)",
+        "method {} (β = {}; {}), mounting {} [{}], gyro offset {} {:?} °/s from {} rest window(s), max drift {:.3} °/s",
         m.name,
         m.beta,
         m.method_reason.as_deref().unwrap_or(""),
@@ -167,7 +172,8 @@ pub fn write_table(out: &mut impl Write, r: &AnalysisReport) -> std::io::Result<
         m.mounting_source,
         m.gyro_bias.mode,
         m.gyro_bias.initial_dps.map(|v| (v * 1000.0).round() / 1000.0),
-        m.gyro_bias.rest_windows
+        m.gyro_bias.rest_windows,
+        m.gyro_bias.max_drift_dps
     )?;
     for w in &i.warnings {
         writeln!(out, "warning [{}]: {}", w.kind, w.message)?;

@@ -1,12 +1,11 @@
 //! Cost of walking detection per sample: the detector alone, detector + gate (what the
 //! pipeline adds per sample with ambulation on), and the whole pipeline with ambulation off
 //! and on. Input: the synthetic day of
-//! tests/support/day.rs at 100 Hz (walking, sitting, car, table, non-wear).
+//! core/src/sim/day.rs at 100 Hz (walking, sitting, car, table, non-wear).
 //!
 //! `cargo bench -p rotometer-core --bench ambulation`
 
-#[path = "../tests/support/day.rs"]
-mod day;
+use rotometer_core::sim::day;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rotometer_core::ambulation::{Ambulation, AmbulationMode, AmbulationParams, WalkingDetector};

@@ -5,8 +5,7 @@
 //!
 //! `cargo run --release -p rotometer-core --example ambulation_speed`
 
-#[path = "../tests/support/day.rs"]
-mod day;
+use rotometer_core::sim::day;
 
 use rotometer_core::ambulation::{Ambulation, AmbulationMode, AmbulationParams, WalkingDetector};
 use rotometer_core::pipeline::{AnalysisConfig, NoObserver, analyze};

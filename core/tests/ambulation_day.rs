@@ -1,9 +1,8 @@
-//! A synthetic day (tests/support/day.rs): turns in the car and of the sensor on the table are
+//! A synthetic day (core/src/sim/day.rs): turns in the car and of the sensor on the table are
 //! excluded, walking turns (and a turn on the spot between two walks) are kept, segment
 //! boundaries are within a stated tolerance, and the streaming gate is exact and bounded.
 
-#[path = "support/day.rs"]
-mod day;
+use rotometer_core::sim::day;
 
 use rotometer_core::ambulation::{Ambulation, AmbulationMode, AmbulationParams, detect_segments};
 use rotometer_core::counter::Direction;
@@ -15,7 +14,7 @@ use rotometer_core::source::VecSource;
 const BOUNDARY_TOLERANCE_S: f64 = 1.0;
 const RATE_HZ: f64 = 50.0;
 
-fn report(mode: AmbulationMode) -> (rotometer_core::AnalysisReport, day::Truth) {
+fn report(mode: AmbulationMode) -> (rotometer_core::AnalysisReport, day::DayTruth) {
     let (samples, truth) = day::day(RATE_HZ, 7);
     let meta = RecordingMeta {
         source: "synthetic-day".into(),
@@ -33,7 +32,7 @@ fn report(mode: AmbulationMode) -> (rotometer_core::AnalysisReport, day::Truth) 
 
 /// The walks as the detector must see them: the first walk, the turn on the spot and the
 /// second walk form one segment (pause 2 s < merge gap 3 s).
-fn expected_segments(truth: &day::Truth) -> Vec<(f64, f64)> {
+fn expected_segments(truth: &day::DayTruth) -> Vec<(f64, f64)> {
     let w = &truth.walking;
     vec![(w[0].0, w[1].1), w[2], w[3]]
 }

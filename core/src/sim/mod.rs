@@ -9,12 +9,14 @@
 //! - [`generator`]: the streaming [`Simulator`] (constant memory, any duration);
 //! - [`truth`]: the [`GroundTruth`] document;
 //! - [`csv_writer`]: the canonical CSV writer; [`source`]: the simulator as a `SampleSource`;
-//! - [`presets`]: `walk`, `day24h`, `paper-path`.
+//! - [`presets`]: `walk`, `day24h`, `paper-path`;
+//! - [`day`]: a synthetic day with a car ride and a sensor on a table (ambulation tests).
 //!
 //! Deterministic: the same scenario (including its seed) gives bit-identical output.
 //! User documentation: `docs/simulator.md`.
 
 pub mod csv_writer;
+pub mod day;
 pub mod gait;
 pub mod generator;
 pub mod magnetic;

@@ -1,20 +1,22 @@
-//! A synthetic day in the body frame (body z up when upright), with ground truth: walking with
-//! turns, a turn on the spot between two walks, sitting, a car ride with vehicle turns and road
-//! vibration, the sensor lying on a table turned by hand, and a long stretch of non-wear.
+//! A synthetic day for the ambulation tests, in the body frame (body z up when upright), with
+//! ground truth: walking with turns, a turn on the spot between two walks, sitting, a car ride
+//! with vehicle turns and road vibration, the sensor lying on a table and turned by hand, and a
+//! long stretch of non-wear.
 //!
-//! Used by `tests/ambulation_day.rs` and `benches/ambulation.rs` (included with `#[path]`)
-//! until the simulator (`sim`) carries a day scenario of its own.
+//! What the path simulator ([`super::Simulator`]) does not model — vehicles and a sensor handled
+//! off the body — is the point of this day, so it is generated here directly: the walking parts
+//! use a plain periodic gait (vertical 0.22 g at the step frequency plus a harmonic, forward and
+//! lateral sway, pelvic yaw) rather than the simulator's subject model, posture changes are
+//! real rotations (gyroscope and gravity agree), and the sensor is error-free.
 
-#![allow(dead_code)]
-
+use crate::sample::Sample;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rotometer_core::sample::Sample;
 use std::f64::consts::PI;
 
 /// What the day contains, in seconds from its start.
 #[derive(Debug, Default, Clone)]
-pub struct Truth {
+pub struct DayTruth {
     /// Walking phases (first to last step), s.
     pub walking: Vec<(f64, f64)>,
     /// Turns made while walking or on the spot between two walks: (start, end, angle°, +left).
@@ -116,13 +118,14 @@ fn gauss(rng: &mut ChaCha8Rng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos()
 }
 
-/// A body yawing at `yaw_dps` about earth vertical while upright: gyro on body z.
-/// A sensor lying on its side (body x up): the same yaw appears on body x.
-pub fn day(rate_hz: f64, seed: u64) -> (Vec<Sample>, Truth) {
+/// Generates the day at `rate_hz` (deterministic for a `seed`). A body yawing about earth
+/// vertical while upright shows the rate on body z; the sensor lying on its side (body x up)
+/// shows it on body x.
+pub fn day(rate_hz: f64, seed: u64) -> (Vec<Sample>, DayTruth) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let dt = 1.0 / rate_hz;
     let mut out = Vec::new();
-    let mut truth = Truth::default();
+    let mut truth = DayTruth::default();
     let mut t0 = 0.0;
     // Road bounce: a few random sinusoids in 1–2.5 Hz (the body on the seat suspension).
     let bounce: Vec<(f64, f64, f64)> = (0..4)

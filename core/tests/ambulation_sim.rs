@@ -39,9 +39,11 @@ fn check(name: &str, min_recall: f64, min_precision: f64, max_count_diff: u64) {
         det.len()
     );
     for level in ["90", "180", "270", "360"] {
-        println!(
-            "  {level}: counted {:?}, true {:?}",
-            on.counts[level], truth.counts[level]
+        let (c, t) = (on.counts[level], truth.counts[level]);
+        println!("  {level}: counted {c:?}, true {t:?}");
+        assert!(
+            c.left.abs_diff(t.left) <= max_count_diff && c.right.abs_diff(t.right) <= max_count_diff,
+            "{name} {level}: counted {c:?}, true {t:?}"
         );
     }
     assert!(s.recall() >= min_recall, "{name}: recall {:.3}", s.recall());

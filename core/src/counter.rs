@@ -128,52 +128,108 @@ pub struct TurnEvent {
     pub angle_deg: f64,
 }
 
-/// One of the eight counters.
-#[derive(Debug, Clone, Copy)]
-struct Counter {
+/// Counters per bank: the paper's four levels × two directions fill one bank exactly.
+const LANES: usize = 8;
+
+/// Up to [`LANES`] counters side by side (structure of arrays), so one heading sample updates
+/// them all without a data-dependent branch: the restart decision is a select, and only the
+/// rare emission takes a (cold) branch. Unused lanes have infinite threshold and hysteresis
+/// and never emit.
+#[derive(Debug, Clone)]
+struct Bank {
     /// +1 left, −1 right.
-    sign: f64,
-    threshold_deg: f64,
-    hysteresis_deg: f64,
-    origin_deg: f64,
-    origin_t_s: f64,
-    peak_deg: f64,
-    level_deg: u32,
-    direction: Direction,
+    sign: [f64; LANES],
+    threshold_deg: [f64; LANES],
+    hysteresis_deg: [f64; LANES],
+    /// θ₀ of each counter.
+    origin_deg: [f64; LANES],
+    /// Time θ₀ was set, s.
+    origin_t_s: [f64; LANES],
+    /// P of each counter (≥ 0).
+    peak_deg: [f64; LANES],
+    level_deg: [u32; LANES],
+    direction: [Direction; LANES],
+    used: usize,
 }
 
-impl Counter {
-    /// One step of the rule in the module documentation. The three restart conditions are
-    /// folded into one (a < 0 restarts with P = 0 whatever the other tests say, so the order
-    /// does not matter) to keep the common path free of unpredictable branches.
-    #[inline(always)]
-    fn push(&mut self, t_s: f64, theta: f64) -> Option<TurnEvent> {
-        let a = self.sign * (theta - self.origin_deg);
-        let peak = self.peak_deg.max(a);
-        let emit = a >= self.threshold_deg;
-        let event = emit.then(|| TurnEvent {
-            level_deg: self.level_deg,
-            direction: self.direction,
-            start_s: self.origin_t_s,
-            end_s: t_s,
-            angle_deg: theta - self.origin_deg,
-        });
-        let restart = emit | (a < 0.0) | (peak - a >= self.hysteresis_deg);
-        if restart {
-            self.origin_deg = theta;
-            self.origin_t_s = t_s;
-            self.peak_deg = 0.0;
-        } else {
-            self.peak_deg = peak;
+// Lane loops index several parallel arrays at once; iterator zips of five arrays would hide
+// the lane-by-lane rule that the loops transcribe.
+#[allow(clippy::needless_range_loop)]
+impl Bank {
+    fn new(counters: &[(LevelParams, Direction)]) -> Self {
+        debug_assert!(counters.len() <= LANES);
+        let mut b = Bank {
+            sign: [1.0; LANES],
+            threshold_deg: [f64::INFINITY; LANES],
+            hysteresis_deg: [f64::INFINITY; LANES],
+            origin_deg: [0.0; LANES],
+            origin_t_s: [0.0; LANES],
+            peak_deg: [0.0; LANES],
+            level_deg: [0; LANES],
+            direction: [Direction::Left; LANES],
+            used: counters.len(),
+        };
+        for (i, (level, direction)) in counters.iter().enumerate() {
+            b.sign[i] = direction.sign();
+            b.threshold_deg[i] = level.threshold_deg;
+            b.hysteresis_deg[i] = level.hysteresis_deg;
+            b.level_deg[i] = level.level_deg;
+            b.direction[i] = *direction;
         }
-        event
+        b
+    }
+
+    fn start(&mut self, t_s: f64, theta: f64) {
+        self.origin_deg = [theta; LANES];
+        self.origin_t_s = [t_s; LANES];
+        self.peak_deg = [0.0; LANES];
+    }
+
+    /// One step of the rule in the module documentation for every lane. The three restart
+    /// conditions are folded into one (a < 0 restarts with P = 0 whatever the other tests say,
+    /// so their order does not matter). A NaN heading fails every comparison: no change.
+    #[inline(always)]
+    fn push(&mut self, t_s: f64, theta: f64, out: &mut Vec<TurnEvent>) {
+        let mut a = [0.0; LANES];
+        let mut any_emit = false;
+        for i in 0..LANES {
+            a[i] = self.sign[i] * (theta - self.origin_deg[i]);
+            any_emit |= a[i] >= self.threshold_deg[i];
+        }
+        if any_emit {
+            self.emit(&a, t_s, theta, out);
+        }
+        for i in 0..LANES {
+            let p = self.peak_deg[i];
+            let peak = if a[i] > p { a[i] } else { p };
+            let restart = (a[i] >= self.threshold_deg[i]) | (a[i] < 0.0) | (peak - a[i] >= self.hysteresis_deg[i]);
+            self.origin_deg[i] = if restart { theta } else { self.origin_deg[i] };
+            self.origin_t_s[i] = if restart { t_s } else { self.origin_t_s[i] };
+            self.peak_deg[i] = if restart { 0.0 } else { peak };
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn emit(&self, a: &[f64; LANES], t_s: f64, theta: f64, out: &mut Vec<TurnEvent>) {
+        for i in 0..self.used {
+            if a[i] >= self.threshold_deg[i] {
+                out.push(TurnEvent {
+                    level_deg: self.level_deg[i],
+                    direction: self.direction[i],
+                    start_s: self.origin_t_s[i],
+                    end_s: t_s,
+                    angle_deg: theta - self.origin_deg[i],
+                });
+            }
+        }
     }
 }
 
 /// The eight counters together. Feed heading samples in time order.
 #[derive(Debug, Clone)]
 pub struct TurnCounters {
-    counters: Vec<Counter>,
+    banks: Vec<Bank>,
     started: bool,
 }
 
@@ -181,23 +237,13 @@ impl TurnCounters {
     /// Counters for every level in `params` (left and right each). Call
     /// [`CounterParams::validate`] first on parameters that come from users.
     pub fn new(params: &CounterParams) -> Self {
-        let mut counters = Vec::with_capacity(params.levels.len() * 2);
-        for level in &params.levels {
-            for direction in [Direction::Left, Direction::Right] {
-                counters.push(Counter {
-                    sign: direction.sign(),
-                    threshold_deg: level.threshold_deg,
-                    hysteresis_deg: level.hysteresis_deg,
-                    origin_deg: 0.0,
-                    origin_t_s: 0.0,
-                    peak_deg: 0.0,
-                    level_deg: level.level_deg,
-                    direction,
-                });
-            }
-        }
+        let all: Vec<(LevelParams, Direction)> = params
+            .levels
+            .iter()
+            .flat_map(|l| [(*l, Direction::Left), (*l, Direction::Right)])
+            .collect();
         Self {
-            counters,
+            banks: all.chunks(LANES).map(Bank::new).collect(),
             started: false,
         }
     }
@@ -216,18 +262,14 @@ impl TurnCounters {
             if heading_deg.is_nan() {
                 return;
             }
-            for c in &mut self.counters {
-                c.origin_deg = heading_deg;
-                c.origin_t_s = t_s;
-                c.peak_deg = 0.0;
+            for b in &mut self.banks {
+                b.start(t_s, heading_deg);
             }
             self.started = true;
             return;
         }
-        for c in &mut self.counters {
-            if let Some(ev) = c.push(t_s, heading_deg) {
-                out.push(ev);
-            }
+        for b in &mut self.banks {
+            b.push(t_s, heading_deg, out);
         }
     }
 }

@@ -33,7 +33,8 @@
 //! the body's forward axis for tilts about body x or y, upright or inverted.
 //! `core/tests/heading_rotations.rs` checks all of this against analytic rotations.
 
-use crate::orientation::Quaternion;
+use crate::orientation::{OrientationFilter, Quaternion, dps_to_rad};
+use crate::sample::Sample;
 
 /// Spacing of the body-frame heading vectors, 30° (the paper's φ), in radians.
 pub const PHI_RAD: f64 = std::f64::consts::PI / 6.0;
@@ -125,19 +126,25 @@ impl Columns {
         (c * self.xx + s * self.yx, c * self.xy + s * self.yy)
     }
 
-    /// Index 0..5 of the vector with the smallest earth-frame |z| (first one on ties).
+    /// Index 0..5 of the vector with the smallest earth-frame |z|.
+    ///
+    /// `z_n = (cos nφ, sin nφ)·v` with `v` the earth-z components of body x and y, so the
+    /// winner is the `h_n` closest (mod 180°) to `v⊥ = (−v_y, v_x)`: folded into the half
+    /// plane `X ≥ 0`, `n = round(atan2(Y, X)/30°) mod 6`, found by comparing `|Y|` with
+    /// `X·tan 15°`, `X`, `X·tan 75°` — no trigonometry and no branch (which vector wins
+    /// changes with every sway; a mispredicted branch here would also flush the filter's
+    /// work in flight). `v = 0` (transverse plane horizontal, all vectors equal) and NaN give 0.
     #[inline(always)]
     fn most_horizontal(&self) -> usize {
-        let mut best = 0;
-        let mut best_z = self.xz.abs();
-        for (n, &(c, s)) in HALF_TABLE.iter().enumerate().skip(1) {
-            let z = (c * self.xz + s * self.yz).abs();
-            if z < best_z {
-                best_z = z;
-                best = n;
-            }
-        }
-        best
+        const TAN_15: f64 = 0.267_949_192_431_122_7;
+        const TAN_75: f64 = 3.732_050_807_568_877;
+        /// Index by [Y < 0][number of boundaries |Y| exceeds].
+        const PICK: [[usize; 4]; 2] = [[0, 1, 2, 3], [0, 5, 4, 3]];
+        let (x, y) = (-self.yz, self.xz);
+        let (x, y) = if x < 0.0 { (-x, -y) } else { (x, y) };
+        let ay = y.abs();
+        let i = (ay > TAN_15 * x) as usize + (ay > x) as usize + (ay > TAN_75 * x) as usize;
+        PICK[(y < 0.0) as usize][i]
     }
 }
 
@@ -205,6 +212,47 @@ impl HeadingTracker {
     }
 }
 
+/// How many samples the heading runs behind the filter inside [`HeadingTracker::track`].
+///
+/// The filter is one long dependency chain (each step needs the previous one), the heading is
+/// cheap independent work per sample. Computing the heading of sample i − LAG while the filter
+/// works on sample i lets the processor do both at once; computing the heading of the sample
+/// just filtered makes it wait for the chain (measured: about 1.5× slower for
+/// filter + heading + counters, `core/benches/fusion.rs`).
+const TRACK_LAG: usize = 8;
+
+impl HeadingTracker {
+    /// Runs `filter` over a block of body-frame samples (mounting and calibration applied,
+    /// gyroscope in °/s) and appends each sample's heading (degrees, unwrapped) to
+    /// `heading_deg`: the same as calling `filter.update` then [`HeadingTracker::update`] per
+    /// sample, but about 1.5× faster. `prev_t_s` is the time of the sample before the block
+    /// (the first step integrates `samples[0].t_s − prev_t_s`); a block must not span a gap
+    /// (split it there and call [`HeadingTracker::break_continuity`]).
+    pub fn track(
+        &mut self,
+        filter: &mut OrientationFilter,
+        samples: &[Sample],
+        prev_t_s: f64,
+        heading_deg: &mut Vec<f64>,
+    ) {
+        let mut ring = [Quaternion::IDENTITY; TRACK_LAG];
+        heading_deg.reserve(samples.len());
+        let mut prev_t_s = prev_t_s;
+        for (i, s) in samples.iter().enumerate() {
+            let q = filter.update(s, dps_to_rad(s.gyr_dps), s.t_s - prev_t_s);
+            prev_t_s = s.t_s;
+            if i >= TRACK_LAG {
+                heading_deg.push(self.update(&ring[i % TRACK_LAG]));
+            }
+            ring[i % TRACK_LAG] = q;
+        }
+        let n = samples.len();
+        for i in n.saturating_sub(TRACK_LAG)..n {
+            heading_deg.push(self.update(&ring[i % TRACK_LAG]));
+        }
+    }
+}
+
 /// Heading of every orientation in `qs`, degrees, unwrapped.
 pub fn heading_series(qs: &[Quaternion]) -> Vec<f64> {
     let mut t = HeadingTracker::new();
@@ -235,6 +283,43 @@ mod tests {
         for (c, d) in [(1.0, 0.5), (0.3, -1.0), (-0.3, -1.0), (-2.0, 0.1), (0.0, -1.0)] {
             assert_eq!(small_angle(c, d), f64::atan2(c, d));
         }
+    }
+
+    /// The closed-form choice equals the brute-force argmin of |z| over the six vectors
+    /// (up to exact ties).
+    #[test]
+    fn most_horizontal_is_the_argmin() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for i in 0..200_000 {
+            let (xz, yz) = if i % 10 == 0 { (0.0, rnd()) } else { (rnd(), rnd()) };
+            let cols = Columns {
+                xx: 0.0,
+                xy: 0.0,
+                xz,
+                yx: 0.0,
+                yy: 0.0,
+                yz,
+            };
+            let z = |n: usize| (HALF_TABLE[n].0 * xz + HALF_TABLE[n].1 * yz).abs();
+            let best = (0..6).map(z).fold(f64::INFINITY, f64::min);
+            let n = cols.most_horizontal();
+            assert!(z(n) <= best + 1e-15, "{xz} {yz}: chose {n}");
+        }
+        let zero = Columns {
+            xx: 1.0,
+            xy: 0.0,
+            xz: 0.0,
+            yx: 0.0,
+            yy: 1.0,
+            yz: 0.0,
+        };
+        assert_eq!(zero.most_horizontal(), 0);
+        let nan = Columns { xz: f64::NAN, ..zero };
+        assert!(nan.most_horizontal() < 6);
     }
 
     #[test]

@@ -169,3 +169,91 @@ proptest! {
         prop_assert_eq!(after, count_turns(&t[split..], &h[split..], &p));
     }
 }
+
+/// ALGORITHM.md §5 transcribed literally, one counter at a time: the oracle for the
+/// optimised bank implementation.
+fn reference(t_s: &[f64], h: &[f64], params: &CounterParams) -> Vec<TurnEvent> {
+    struct C {
+        d: f64,
+        t: f64,
+        hy: f64,
+        level: u32,
+        dir: Direction,
+        o: f64,
+        ot: f64,
+        p: f64,
+    }
+    let mut cs: Vec<C> = params
+        .levels
+        .iter()
+        .flat_map(|l| {
+            [Direction::Left, Direction::Right].map(|dir| C {
+                d: dir.sign(),
+                t: l.threshold_deg,
+                hy: l.hysteresis_deg,
+                level: l.level_deg,
+                dir,
+                o: h[0],
+                ot: t_s[0],
+                p: 0.0,
+            })
+        })
+        .collect();
+    let mut out = Vec::new();
+    for (&t, &theta) in t_s.iter().zip(h).skip(1) {
+        for c in &mut cs {
+            let a = c.d * (theta - c.o);
+            if a < 0.0 {
+                c.o = theta;
+                c.ot = t;
+                c.p = 0.0;
+            }
+            c.p = c.p.max(a);
+            if a >= c.t {
+                out.push(TurnEvent {
+                    level_deg: c.level,
+                    direction: c.dir,
+                    start_s: c.ot,
+                    end_s: t,
+                    angle_deg: theta - c.o,
+                });
+                c.o = theta;
+                c.ot = t;
+                c.p = 0.0;
+            } else if c.p - a >= c.hy {
+                c.o = theta;
+                c.ot = t;
+                c.p = 0.0;
+            }
+        }
+    }
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// The optimised counters equal the literal transcription of the rule, for any number of
+    /// levels (several banks) and any thresholds and hystereses.
+    #[test]
+    fn matches_the_literal_rule(
+        steps in prop::collection::vec(-25.0f64..25.0, 2..1500),
+        bias in -4.0f64..4.0,
+        levels in prop::collection::vec((1u32..720, 1.0f64..700.0, 0.5f64..200.0), 1..7),
+    ) {
+        let params = CounterParams {
+            levels: levels
+                .iter()
+                .enumerate()
+                .map(|(i, &(l, t, hy))| rotometer_core::counter::LevelParams {
+                    level_deg: l * 10 + i as u32,
+                    threshold_deg: t,
+                    hysteresis_deg: hy,
+                })
+                .collect(),
+        };
+        let h = walk(&steps, bias, 0.0);
+        let t: Vec<f64> = (0..h.len()).map(|i| i as f64 * 0.02).collect();
+        prop_assert_eq!(count_turns(&t, &h, &params), reference(&t, &h, &params));
+    }
+}

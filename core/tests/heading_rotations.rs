@@ -282,7 +282,7 @@ fn the_first_sample_anchors_the_body_forward_azimuth() {
             let h = HeadingTracker::new().update(&yawed(yaw, X, tilt));
             assert!(wrap180(h - yaw).abs() < 1e-9, "x tilt {tilt} yaw {yaw}: {h}");
             // Tilt about body y beyond 90° turns body x's horizontal projection backwards.
-            if (tilt as f64).abs() != 90.0 {
+            if tilt.abs() != 90.0 {
                 let want = if tilt.abs() > 90.0 { yaw + 180.0 } else { yaw };
                 let h = HeadingTracker::new().update(&yawed(yaw, Y, tilt));
                 assert!(wrap180(h - want).abs() < 1e-9, "y tilt {tilt} yaw {yaw}: {h} vs {want}");
@@ -313,4 +313,50 @@ fn gaps_and_bad_samples() {
     let nan = Quaternion::new(f64::NAN, 0.0, 0.0, 1.0);
     assert_eq!(t.update(&nan), before);
     assert!(t.update(&rot(Z, 130.0)).is_finite());
+}
+
+/// `HeadingTracker::track` (filter and heading interleaved over a block) gives exactly what
+/// alternating `filter.update` and `HeadingTracker::update` per sample gives, for any block
+/// size, including blocks shorter than its internal lag.
+#[test]
+fn track_equals_per_sample_updates() {
+    use rotometer_core::orientation::{Method, OrientationFilter, dps_to_rad};
+    use rotometer_core::sample::Sample;
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let samples: Vec<Sample> = (0..3000)
+        .map(|i| Sample {
+            t_s: i as f64 * 0.02 + rng.random_range(0.0..0.004),
+            acc_g: [rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3), 1.0],
+            gyr_dps: [
+                rng.random_range(-30.0..30.0),
+                rng.random_range(-30.0..30.0),
+                rng.random_range(-150.0..150.0),
+            ],
+            mag_ut: Some([20.0, rng.random_range(-5.0..5.0), -40.0]),
+        })
+        .collect();
+    for method in [Method::Imu, Method::Marg] {
+        let mut f = OrientationFilter::new(method, 0.03);
+        let mut h = HeadingTracker::new();
+        let mut prev = samples[0].t_s;
+        let want: Vec<f64> = samples
+            .iter()
+            .map(|s| {
+                let q = f.update(s, dps_to_rad(s.gyr_dps), s.t_s - prev);
+                prev = s.t_s;
+                h.update(&q)
+            })
+            .collect();
+        for block in [1, 3, 7, 8, 9, 64, 1000, 3000] {
+            let mut f = OrientationFilter::new(method, 0.03);
+            let mut h = HeadingTracker::new();
+            let mut got = Vec::new();
+            let mut prev = samples[0].t_s;
+            for chunk in samples.chunks(block) {
+                h.track(&mut f, chunk, prev, &mut got);
+                prev = chunk[chunk.len() - 1].t_s;
+            }
+            assert_eq!(got, want, "{method} block {block}");
+        }
+    }
 }

@@ -209,6 +209,44 @@ fn marg_converges_to_the_true_orientation() {
     }
 }
 
+/// Single steps from random states, including huge ones (β·dt up to 3, where the filter
+/// sums the next norm directly instead of expanding it): each agrees with the oracle to
+/// rounding. (Sequences of such steps are chaotic — each one overshoots — so they are
+/// compared one step at a time.)
+#[test]
+fn single_steps_match_ahrs_at_any_step_size() {
+    let inputs = random_inputs(31, 3000);
+    for (i, &(g, a, m)) in inputs.iter().enumerate() {
+        let q0 = random_start(i as u64);
+        let dt_s = [0.001, 0.02, 0.1, 0.5][i % 4];
+        let beta = [0.03, 1.0, 6.0][i % 3];
+        for marg in [false, true] {
+            let worst = compare(&[(g, a, m)], q0, dt_s, beta, marg);
+            assert!(worst < 1e-13, "step {i} dt {dt_s} beta {beta} marg {marg}: {worst:e}");
+        }
+    }
+}
+
+/// Assigning `q` between steps restarts the filter there (the internal un-normalised state
+/// follows), as the oracle restarted from the same quaternion does.
+#[test]
+fn assigning_q_restarts_the_filter_there() {
+    let dt_s = 0.02;
+    let inputs = realistic_inputs(13, 600, dt_s);
+    let mut ours = Madgwick::new(0.03);
+    for &(g, a, m) in &inputs[..300] {
+        ours.update_marg(g, a, m, dt_s);
+    }
+    let restart = random_start(21);
+    ours.q = Quaternion::new(2.0 * restart.w, 2.0 * restart.x, 2.0 * restart.y, 2.0 * restart.z);
+    let mut theirs = oracle(restart, dt_s, 0.03);
+    for &(g, a, m) in &inputs[300..] {
+        ours.update_marg(g, a, m, dt_s);
+        theirs.update(&nv(g), &nv(a), &nv(m)).unwrap();
+        assert!(max_diff(ours.q, to_ours(&theirs.quat)) < TOL);
+    }
+}
+
 // --- unusable accelerometer / magnetometer samples ---------------------------------------
 
 fn assert_finite_unit(q: Quaternion) {

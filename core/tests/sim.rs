@@ -2,6 +2,7 @@
 //! mounting, magnetic field), ground truth, presets, writers.
 
 use rotometer_core::counter::{CounterParams, Direction, count_turns};
+use rotometer_core::formats::CanonicalCsvReader;
 use rotometer_core::heading::HeadingTracker;
 use rotometer_core::mounting::detect_vertical;
 use rotometer_core::orientation::{Madgwick, Quaternion, dps_to_rad};
@@ -338,46 +339,34 @@ fn jittered_timestamps_increase_strictly_around_the_nominal_rate() {
 }
 
 #[test]
-fn csv_has_the_canonical_layout_and_the_sample_values() {
+fn csv_has_the_canonical_layout_and_reads_back_through_the_canonical_reader() {
     let sc = walk();
     let (s, _) = simulate(&sc).unwrap();
     let mut out = Vec::new();
     let (truth, bytes) = write_recording(&sc, SimOptions::default(), &mut out).unwrap();
     assert_eq!(bytes as usize, out.len());
-    let text = String::from_utf8(out).unwrap();
-    let mut lines = text.lines();
+    let text = String::from_utf8(out.clone()).unwrap();
+    let header = text.lines().find(|l| !l.starts_with('#')).unwrap();
     assert_eq!(
-        lines.next().unwrap(),
+        header,
         "t_s,acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps,mag_x_ut,mag_y_ut,mag_z_ut"
     );
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|f| f.parse::<f64>().unwrap()).collect())
-        .collect();
-    assert_eq!(rows.len() as u64, truth.samples);
-    assert_eq!(rows.len(), s.len());
-    for (r, x) in rows.iter().zip(&s) {
-        assert_eq!(r.len(), 10);
-        let m = x.sample.mag_ut.unwrap();
-        let want = [
-            x.sample.t_s,
-            x.sample.acc_g[0],
-            x.sample.acc_g[1],
-            x.sample.acc_g[2],
-            x.sample.gyr_dps[0],
-            x.sample.gyr_dps[1],
-            x.sample.gyr_dps[2],
-            m[0],
-            m[1],
-            m[2],
-        ];
-        let tol = [5e-4, 5e-5, 5e-5, 5e-5, 5e-4, 5e-4, 5e-4, 5e-3, 5e-3, 5e-3];
-        for k in 0..10 {
-            assert!(
-                (r[k] - want[k]).abs() <= tol[k] * 1.0001,
-                "column {k}: {} vs {}",
-                r[k],
-                want[k]
-            );
+    assert!(text.lines().any(|l| l == "# nominal_rate_hz: 50"), "{}", &text[..300]);
+
+    let mut reader = CanonicalCsvReader::new(&out[..], "walk.csv").unwrap();
+    let back = read_all(&mut reader).unwrap();
+    assert_eq!(reader.meta().nominal_rate_hz, Some(50.0));
+    assert_eq!(reader.meta().device_id.as_deref(), Some("sim-walk-1"));
+    assert_eq!(back.len() as u64, truth.samples);
+    // Half a unit of the last decimal written: t 1 ms, acc 0.1 mg, gyr 0.001 °/s, mag 0.01 µT.
+    let tol = [5e-4, 5e-5, 5e-4, 5e-3].map(|t: f64| t * 1.0001);
+    for (r, x) in back.iter().zip(&s) {
+        let (a, b) = (r, &x.sample);
+        assert!((a.t_s - b.t_s).abs() <= tol[0]);
+        for k in 0..3 {
+            assert!((a.acc_g[k] - b.acc_g[k]).abs() <= tol[1]);
+            assert!((a.gyr_dps[k] - b.gyr_dps[k]).abs() <= tol[2]);
+            assert!((a.mag_ut.unwrap()[k] - b.mag_ut.unwrap()[k]).abs() <= tol[3]);
         }
     }
     // Without magnetometer: seven columns.
@@ -385,8 +374,10 @@ fn csv_has_the_canonical_layout_and_the_sample_values() {
     sc7.magnetometer = false;
     let mut out = Vec::new();
     write_recording(&sc7, SimOptions::default(), &mut out).unwrap();
-    let text = String::from_utf8(out).unwrap();
-    assert_eq!(text.lines().nth(1).unwrap().split(',').count(), 7);
+    let mut reader = CanonicalCsvReader::new(&out[..], "walk7.csv").unwrap();
+    let back = read_all(&mut reader).unwrap();
+    assert!(!reader.meta().has_magnetometer);
+    assert!(back.iter().all(|x| x.mag_ut.is_none()));
 }
 
 #[test]

@@ -68,6 +68,22 @@ pub struct CanonicalCsvWriter<W: Write> {
 impl<W: Write> CanonicalCsvWriter<W> {
     /// Starts a file: writes the header.
     pub fn new(out: W, with_mag: bool, format: CsvFormat) -> io::Result<Self> {
+        Self::with_comments(out, with_mag, format, &[])
+    }
+
+    /// Starts a file with `# …` comment lines before the header (the metadata lines of
+    /// [`crate::formats::canonical_writer::header_comments`], which the canonical reader reads
+    /// back). Each comment must be one line starting with `#`.
+    pub fn with_comments(out: W, with_mag: bool, format: CsvFormat, comments: &[String]) -> io::Result<Self> {
+        if let Some(bad) = comments
+            .iter()
+            .find(|c| !c.starts_with('#') || c.contains(['\n', '\r']))
+        {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("header comment {bad:?} is not a single line starting with '#'"),
+            ));
+        }
         let mut w = Self {
             out,
             format,
@@ -76,6 +92,10 @@ impl<W: Write> CanonicalCsvWriter<W> {
             rows: 0,
             bytes: 0,
         };
+        for c in comments {
+            w.buf.extend_from_slice(c.as_bytes());
+            w.buf.push(b'\n');
+        }
         w.buf
             .extend_from_slice(if with_mag { HEADER_MARG } else { HEADER_IMU }.as_bytes());
         w.buf.push(b'\n');

@@ -212,7 +212,16 @@ impl Simulator {
             has_gyroscope: true,
             accel_range_g: range(e.accelerometer.range),
             gyro_range_dps: range(e.gyroscope.range),
-            annotations: Default::default(),
+            annotations: [
+                (
+                    "simulator".to_string(),
+                    concat!("rotometer-core ", env!("CARGO_PKG_VERSION")).to_string(),
+                ),
+                ("scenario".to_string(), self.scenario.name.clone()),
+                ("seed".to_string(), self.scenario.seed.to_string()),
+            ]
+            .into_iter()
+            .collect(),
         }
     }
 

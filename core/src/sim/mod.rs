@@ -39,18 +39,20 @@ pub use truth::GroundTruth;
 
 use std::io::Write;
 
-/// Generates a whole recording as canonical CSV into `csv`, streaming (constant memory), and
-/// returns the ground truth. The caller decides where the bytes go (a file, a pipe, a counter).
+/// Generates a whole recording as canonical CSV into `csv` (metadata as `#` header comments,
+/// then the header and rows), streaming (constant memory), and returns the ground truth and the
+/// number of bytes written. The caller decides where the bytes go (a file, a pipe, a counter).
 pub fn write_recording<W: Write>(
     scenario: &Scenario,
     options: SimOptions,
     csv: W,
 ) -> Result<(GroundTruth, u64), WriteError> {
     let mut sim = Simulator::new(scenario, options)?;
-    let mut w = CanonicalCsvWriter::new(
+    let mut w = CanonicalCsvWriter::with_comments(
         csv,
         scenario.magnetometer,
         CsvFormat::for_rate(scenario.rate_hz, scenario.timestamp_jitter_s),
+        &crate::formats::canonical_writer::header_comments(&sim.meta()),
     )?;
     while let Some(s) = sim.next_sample() {
         w.write(&s.sample)?;

@@ -43,11 +43,11 @@ fn cwa_target(data: &[u8]) -> Option<usize> {
 
 fn fuzz_mapping() -> Mapping {
     Mapping::from_json(
-        r#"{"delimiter": ";", "skip_lines": 1, "units_row": true, "comment": "#",
+        r##"{"delimiter": ";", "skip_lines": 1, "units_row": true, "comment": "#",
             "time": {"column": "time", "form": "iso8601"},
             "acc": {"columns": ["ax", "ay", 3], "unit": "m/s^2"},
             "gyr": {"columns": [4, 5, "gz"], "unit": "rad/s"},
-            "mag": {"columns": ["mx", "my", "mz"], "unit": "mG"}}"#,
+            "mag": {"columns": ["mx", "my", "mz"], "unit": "mG"}}"##,
         "fuzz-mapping",
     )
     .unwrap()
@@ -62,7 +62,9 @@ fn csv_target(data: &[u8]) -> (Option<usize>, Option<usize>) {
 }
 
 fn crashers(dir: &str) -> Vec<(String, Vec<u8>)> {
-    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_regressions").join(dir);
+    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fuzz_regressions")
+        .join(dir);
     let mut v: Vec<_> = std::fs::read_dir(&d)
         .unwrap()
         .map(|e| e.unwrap().path())

@@ -28,11 +28,11 @@ fuzz_target!(|data: &[u8]| {
         drain(src);
     }
     let mapping = Mapping::from_json(
-        r#"{"delimiter": ";", "skip_lines": 1, "units_row": true, "comment": "#",
+        r##"{"delimiter": ";", "skip_lines": 1, "units_row": true, "comment": "#",
             "time": {"column": "time", "form": "iso8601"},
             "acc": {"columns": ["ax", "ay", 3], "unit": "m/s^2"},
             "gyr": {"columns": [4, 5, "gz"], "unit": "rad/s"},
-            "mag": {"columns": ["mx", "my", "mz"], "unit": "mG"}}"#,
+            "mag": {"columns": ["mx", "my", "mz"], "unit": "mG"}}"##,
         "fuzz-mapping",
     )
     .expect("valid mapping");

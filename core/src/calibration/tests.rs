@@ -380,3 +380,34 @@ fn the_pipeline_tracks_a_drifting_bias_and_reports_the_drift() {
     // Every sample still comes out once, delay or not.
     assert_eq!(track.input.samples, off.input.samples);
 }
+
+#[test]
+fn analysis_warns_about_a_forced_profile_from_a_failed_session() {
+    use crate::pipeline::{AnalysisConfig, NoObserver, analyze};
+    let mut steps = protocol(10.0);
+    steps.retain(|s| *s != Step::Place(Face::new(Axis::X, false)));
+    let sim = simulate_session(&SessionConfig {
+        steps,
+        magnetometer: false,
+        ..SessionConfig::default()
+    });
+    let failed = calibrate(&sim.samples, &sim.meta, None, &CalibrationOptions::default()).unwrap();
+    assert!(!failed.passed());
+    let warned = |profile| {
+        let cfg = AnalysisConfig {
+            method: Some(crate::orientation::Method::Imu),
+            calibration: Some(profile),
+            ..AnalysisConfig::default()
+        };
+        let r = analyze(&mut drifting_recording(), &cfg, &mut NoObserver).unwrap();
+        r.input.warnings.iter().any(|w| w.kind == "calibration_failed_checks")
+    };
+    assert!(warned(failed.profile));
+    let good = simulate_session(&SessionConfig {
+        magnetometer: false,
+        ..SessionConfig::default()
+    });
+    let ok = calibrate(&good.samples, &good.meta, None, &CalibrationOptions::default()).unwrap();
+    assert!(ok.passed());
+    assert!(!warned(ok.profile));
+}

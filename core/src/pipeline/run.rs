@@ -153,6 +153,16 @@ pub(super) fn run<S: SampleSource + ?Sized>(
     checks.unit_issues(&file, meta.has_gyroscope).into_result(&file)?;
     let mut warnings = src.warnings().to_vec();
     warnings.extend(checks.magnetometer_warning());
+    // A profile written with `calibrate --force` carries its failing verdict: say so.
+    if let Some(p) = config.calibration.as_ref().filter(|_| applier.is_some())
+        && p.session_passed() == Some(false)
+    {
+        warnings.push(crate::error::Warning {
+            kind: "calibration_failed_checks".into(),
+            message: "the calibration profile comes from a session that failed its checks (written with --force); see its quality report".into(),
+            t_s: None,
+        });
+    }
     Ok(proc.finish(
         config,
         &meta,

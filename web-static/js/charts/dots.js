@@ -48,6 +48,12 @@ export function dotPlot(rows, { title = 'Laterality index per participant' } = {
     const y0 = plotTop + ri * rowH;
     if (ri > 0) svg.appendChild(h('line', { x1: 0, x2: W, y1: y0, y2: y0, stroke: '#c4cbd3' }));
     svg.appendChild(h('text', { x: 8, y: y0 + rowH / 2 + 5, 'font-size': 14, 'font-weight': 700, fill: pal.fg }, row.label));
+    if (!row.groups.some((g) => g.points.some((p) => Number.isFinite(p.li)))) {
+      svg.appendChild(h('g', { class: 'empty-row' },
+        h('rect', { x: xOf(0) - 150, y: y0 + rowH / 2 - 10, width: 300, height: 20, rx: 3, fill: '#ffffff' }),
+        h('text', { x: xOf(0), y: y0 + rowH / 2 + 5, 'text-anchor': 'middle', 'font-size': 13, fill: pal.muted },
+          'no participant has a turn at this level')));
+    }
     const gH = rowH / row.groups.length;
     row.groups.forEach((g, gi) => {
       const yc = y0 + gH * (gi + 0.5);

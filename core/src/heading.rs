@@ -179,9 +179,11 @@ impl HeadingTracker {
     #[inline]
     pub fn update(&mut self, q: &Quaternion) -> f64 {
         let cols = Columns::of(q);
+        // The vector chosen at the previous sample, now.
+        let b = cols.horizontal(self.chosen);
         match self.prev_xy {
             Some((ax, ay)) => {
-                let (bx, by) = cols.horizontal(self.chosen);
+                let (bx, by) = b;
                 // Signed angle from a to b in the earth horizontal plane, positive CCW.
                 let d = small_angle(ax * by - ay * bx, ax * bx + ay * by);
                 if d.is_finite() {
@@ -205,8 +207,10 @@ impl HeadingTracker {
             }
             None => {}
         }
-        self.chosen = cols.most_horizontal();
-        let xy = cols.horizontal(self.chosen);
+        let n = cols.most_horizontal();
+        // Usually the same vector stays the most horizontal: reuse its coordinates.
+        let xy = if n == self.chosen { b } else { cols.horizontal(n) };
+        self.chosen = n;
         self.prev_xy = (xy.0.is_finite() && xy.1.is_finite()).then_some(xy);
         self.heading_deg()
     }

@@ -243,39 +243,40 @@ impl Madgwick {
         let (r, n2, k) = self.state();
         let (p, pp) = Self::predict(&r, k, gyr_rad_s, dt_s);
         let [w, x, y, z] = r;
-        let (mx, my, mz) = (mag[0], mag[1], mag[2]);
-
-        // n²·R(q̂), rows 0, 1, 2 (R' in the module notation).
         let (xx, yy, zz) = (x * x, y * y, z * z);
-        let r0 = [n2 - 2.0 * (yy + zz), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)];
-        let r1 = [2.0 * (x * y + w * z), n2 - 2.0 * (xx + zz), 2.0 * (y * z - w * x)];
-        let r2 = [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), n2 - 2.0 * (xx + yy)];
+        let n4 = n2 * n2;
 
-        // n²·|m|·h, h = R m̂ the measured field in the earth frame; reference b = [|h_xy|, 0, h_z].
-        let hx = r0[0] * mx + r0[1] * my + r0[2] * mz;
-        let hy = r1[0] * mx + r1[1] * my + r1[2] * mz;
-        let bz = r2[0] * mx + r2[1] * my + r2[2] * mz;
-        let bx2 = hx * hx + hy * hy;
+        // The measured field in the earth frame, h = R'·m with R' = n²·R(q̂) (n²·|m| times the
+        // true h); the reference field is b = [|h_xy|, 0, h_z]. R' is n² times a rotation, so
+        // b_x² = |h|² − h_z² = n⁴|m|² − b_z²: only the third row of R' is needed.
+        let bz = 2.0 * (x * z - w * y) * mag[0] + 2.0 * (y * z + w * x) * mag[1] + (n2 - 2.0 * (xx + yy)) * mag[2];
+        let bx2 = (n4 * mm - bz * bz).max(0.0);
         let bx = bx2.sqrt();
 
         // The gradient, scaled by a positive factor (powers of |a|, |m| and n², irrelevant:
         // the step is normalised), is
         //   |m|²·n⁴·G·(|a|·R'₂ − n²·a) + |a|·(b_x·Kx + b_z·G)(b_x·R'₀ + b_z·R'₂ − n⁴·m)
-        // (b_x, b_z here n²·|m| times the true ones). With the closed forms
+        // (R'₀, R'₂ rows of R'). With the closed forms
         //   G·R'₂ = 2(x² + y²)·r,  Kx·R'₀ = 2(y² + z²)·r,  Kx·R'₂ + G·R'₀ = −4xz·r
-        // it collapses to α·r − |m|²·n⁶·G·a − |a|·n⁴·(b_z·G·m + b_x·Kx·m), where only α
-        // waits for the square root b_x.
-        let wg = mm * n2 * n2;
-        let n4 = n2 * n2;
-        let ga = g_t(&r, acc);
-        let gm = g_t(&r, mag);
+        // it collapses to α·r − G·(|m|²·n⁶·a + |a|·n⁴·b_z·m) − |a|·n⁴·b_x·Kx·m, where only
+        // α and the last term wait for the square root b_x.
+        let wg = mm * n4;
+        let cm = an * n4;
+        let (ca, cmz) = (wg * n2, cm * bz);
+        let gv = g_t(
+            &r,
+            [
+                ca * acc[0] + cmz * mag[0],
+                ca * acc[1] + cmz * mag[1],
+                ca * acc[2] + cmz * mag[2],
+            ],
+        );
         let km = kx_t(&r, mag);
-        let (xxyy, yyzz) = (xx + yy, yy + zz);
-        let alpha = 2.0 * an * (xxyy * (wg + bz * bz) + bx2 * yyzz - 2.0 * bx * bz * (x * z));
-        let (cg, cm) = (wg * n2, an * n4);
+        let alpha = 2.0 * an * ((xx + yy) * (wg + bz * bz) + bx2 * (yy + zz) - 2.0 * bx * bz * (x * z));
+        let cmx = cm * bx;
         let mut s = [0.0; 4];
         for i in 0..4 {
-            s[i] = alpha * r[i] - cg * ga[i] - cm * (bz * gm[i] + bx * km[i]);
+            s[i] = alpha * r[i] - gv[i] - cmx * km[i];
         }
         self.correct(p, pp, s, dt_s);
     }

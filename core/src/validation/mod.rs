@@ -19,6 +19,7 @@
 //! User documentation: `docs/validation.md`.
 
 pub mod align;
+pub mod campaign;
 pub mod classify;
 pub mod dtw;
 pub mod path;

@@ -9,7 +9,7 @@ use rotometer_core::mounting::MountingSpec;
 use rotometer_core::orientation::Method;
 use rotometer_core::pipeline::AnalysisConfig;
 use rotometer_core::validation::{
-    self, AlignParams, ClassifyParams, DecimatedHeading, MethodRun, RecordingValidation, ReferencePath,
+    self, campaign, AlignParams, ClassifyParams, DecimatedHeading, MethodRun, RecordingValidation, ReferencePath,
     ValidationParams, ValidationReport, analyze_with_heading,
 };
 use std::io::Write;
@@ -274,7 +274,26 @@ fn short(s: &str, n: usize) -> String {
     }
 }
 
-/// `--campaign`: not available until the simulator lands.
-fn run_campaign(_args: &Args) -> anyhow::Result<()> {
-    anyhow::bail!("--campaign needs the simulator (rotometer_core::sim), which is not in this build yet")
+/// `--campaign`: the simulated validation campaign.
+fn run_campaign(args: &Args) -> anyhow::Result<()> {
+    let config = campaign::CampaignConfig {
+        subjects: args.subjects,
+        seed: args.seed,
+        sensors: args.sensors,
+        params: args.params(),
+        ..campaign::CampaignConfig::default()
+    };
+    if config.subjects == 0 {
+        anyhow::bail!("--subjects must be at least 1");
+    }
+    let report = campaign::run(&config, &mut |step| eprintln!("{step}"))?;
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    if args.json {
+        serde_json::to_writer_pretty(&mut out, &report)?;
+        writeln!(out)?;
+    } else {
+        report.write_text(&mut out)?;
+    }
+    Ok(())
 }

@@ -196,6 +196,14 @@ pub async fn serve(config: ServerConfig) -> anyhow::Result<()> {
     // Tests and scripts read this line to find the port when binding port 0.
     println!("listening on http://{addr}");
     let app = router(state.clone());
+    // Without TCP_NODELAY, a response written in two segments waits for the client's delayed
+    // ACK (~40 ms on Linux): small JSON answers would take 40 ms instead of < 1 ms.
+    use axum::serve::ListenerExt;
+    let listener = listener.tap_io(|tcp| {
+        if let Err(e) = tcp.set_nodelay(true) {
+            tracing::warn!(error = %e, "setting TCP_NODELAY failed");
+        }
+    });
     let stop_tx2 = stop_tx.clone();
     axum::serve(listener, app)
         .with_graceful_shutdown(async move {

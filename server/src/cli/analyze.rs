@@ -1,6 +1,6 @@
 //! `rotometer analyze`: count turns in one recording, offline.
 
-use super::input::open_recording;
+use super::input::open_recording_mapped;
 use anyhow::Context;
 use rotometer_core::calibration::CalibrationProfile;
 use rotometer_core::mounting::MountingSpec;
@@ -13,8 +13,11 @@ use std::path::PathBuf;
 /// Arguments of `rotometer analyze`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The recording (canonical CSV).
+    /// The recording: canonical CSV, Axivity CWA, a foreign CSV with --mapping; gzip/zstd too.
     pub file: PathBuf,
+    /// Column mapping (JSON) for a foreign CSV layout (docs/formats.md).
+    #[arg(long)]
+    pub mapping: Option<PathBuf>,
     /// Sensor combination: marg, imu, raw or mag. Default: MARG with a calibration profile whose
     /// magnetometer passed, else IMU.
     #[arg(long)]
@@ -28,8 +31,9 @@ pub struct Args {
     /// `auto` (vertical axis from gravity) or signed sensor axes for body x,y,z, e.g. `-z,y,x`.
     #[arg(long, default_value = "auto")]
     pub mounting: MountingSpec,
-    /// `auto`: estimate the gyroscope zero-rate offset from motionless periods; `off`: do not.
-    /// Default auto (off for --method raw).
+    /// `auto`: estimate the gyroscope zero-rate offset from motionless periods (running mean);
+    /// `track`: re-estimate it at each rest period and interpolate between them (120 s
+    /// look-ahead); `off`: do not. Default auto (off for --method raw).
     #[arg(long, value_parser = parse_bias)]
     pub gyro_bias: Option<GyroBiasMode>,
     /// Print one JSON document instead of the table.
@@ -44,13 +48,18 @@ pub struct Args {
     /// Largest time step integrated, s; a longer one is a gap.
     #[arg(long, default_value_t = 0.1)]
     pub max_gap_s: f64,
+    /// `on`: count turns only inside detected walking segments (docs/ambulation.md); `off`:
+    /// count over all data.
+    #[arg(long, default_value = "on")]
+    pub ambulation: rotometer_core::ambulation::AmbulationMode,
 }
 
 fn parse_bias(s: &str) -> Result<GyroBiasMode, String> {
     match s {
         "auto" => Ok(GyroBiasMode::Auto),
         "off" => Ok(GyroBiasMode::Off),
-        _ => Err(format!("'{s}': expected auto or off")),
+        "track" => Ok(GyroBiasMode::Track),
+        _ => Err(format!("'{s}': expected auto, off or track")),
     }
 }
 
@@ -72,6 +81,7 @@ impl Args {
             gyro_bias: self.gyro_bias,
             heading_rate_hz: self.heading_rate_hz,
             max_gap_s: self.max_gap_s,
+            ambulation: self.ambulation,
             ..AnalysisConfig::default()
         })
     }
@@ -95,7 +105,11 @@ impl<W: Write> Observer for HeadingCsv<W> {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let config = args.config()?;
-    let mut source = open_recording(&args.file)?;
+    // Parsing runs on a second thread, overlapping the sequential filter chain.
+    let mut source = rotometer_core::source_thread::ThreadedSource::spawn(open_recording_mapped(
+        &args.file,
+        args.mapping.as_deref(),
+    )?);
     let report = match &args.heading_out {
         Some(path) => {
             // Written to a temporary name and renamed at the end: never a half-written file.
@@ -150,7 +164,7 @@ pub fn write_table(out: &mut impl Write, r: &AnalysisReport) -> std::io::Result<
     let m = &r.method;
     writeln!(
         out,
-        "method {} (β = {}; {}), mounting {} [{}], gyro offset {} {:?} °/s from {} rest window(s)",
+        "method {} (β = {}; {}), mounting {} [{}], gyro offset {} {:?} °/s from {} rest window(s), max drift {:.3} °/s",
         m.name,
         m.beta,
         m.method_reason.as_deref().unwrap_or(""),
@@ -158,7 +172,8 @@ pub fn write_table(out: &mut impl Write, r: &AnalysisReport) -> std::io::Result<
         m.mounting_source,
         m.gyro_bias.mode,
         m.gyro_bias.initial_dps.map(|v| (v * 1000.0).round() / 1000.0),
-        m.gyro_bias.rest_windows
+        m.gyro_bias.rest_windows,
+        m.gyro_bias.max_drift_dps
     )?;
     for w in &i.warnings {
         writeln!(out, "warning [{}]: {}", w.kind, w.message)?;

@@ -92,9 +92,12 @@ fn cwa_seeds_behave() {
     assert_eq!(expect("header-only.cwa"), None);
 }
 
+/// A seed's name and what the CSV target made of it.
+type SeedOutcome = (String, (Option<usize>, Option<usize>));
+
 #[test]
 fn csv_seeds_behave() {
-    let got: Vec<(String, (Option<usize>, Option<usize>))> = fuzz_seeds::csv_seeds()
+    let got: Vec<SeedOutcome> = fuzz_seeds::csv_seeds()
         .into_iter()
         .map(|(name, bytes)| (name, csv_target(&bytes)))
         .collect();

@@ -102,12 +102,12 @@ async fn full_flow_matches_offline_analysis() {
     let done = c.wait_job(&job, JOB_TIMEOUT).await;
     assert_eq!(done["state"], "succeeded", "{done}");
     assert_eq!(done["progress"], 1.0);
-    assert_eq!(
+    assert!(
         done["result"]["url"]
             .as_str()
             .unwrap()
             .starts_with(&format!("/api/v1/recordings/{rec}/result")),
-        true
+        "{done}"
     );
 
     let res = c.get(&format!("/api/v1/recordings/{rec}/result")).await;

@@ -31,13 +31,13 @@
 use super::align::HeadingDecimator;
 use super::path::{PathElement as RefElement, ReferencePath};
 use super::table::fmt_opt;
-use super::{MethodRun, RecordingValidation, ReferenceSummary, Table, ValidationParams, ValidationReport};
+use super::{MethodRun, Table, ValidationParams, ValidationReport};
 use crate::calibration::CalibrationProfile;
 use crate::counter::{Direction, LEVELS_DEG, TurnEvent};
 use crate::orientation::Method;
 use crate::pipeline::{AnalysisConfig, AnalysisError, GyroBiasMode, analyze};
 use crate::recording::RecordingMeta;
-use crate::report::{LevelCounts, count_levels};
+use crate::report::LevelCounts;
 use crate::sample::Sample;
 use crate::sim::gait::{Subject, SubjectPopulation};
 use crate::sim::scenario::{PathElement as SimElement, Scenario, ScenarioError};
@@ -570,7 +570,7 @@ impl CampaignReport {
             out,
             "Total error rate (%), product (mean ± SD over subjects) beside the paper's Table 2:"
         )?;
-        writeln!(out, "{:>6} {:<5} {:>16} {:>8}  {}", "level", "", "product", "paper", "")?;
+        writeln!(out, "{:>6} {:<5} {:>16} {:>8}  ", "level", "", "product", "paper")?;
         for c in &self.comparison {
             let verdict = match c.product_mean_pct {
                 Some(p) if p < c.paper_pct => "lower",
@@ -640,7 +640,7 @@ mod tests {
         let sc = preset("paper-path").unwrap();
         let map = reference_from_map(&sc);
         let p = map.profile(5.0, &crate::counter::CounterParams::default());
-        let c = count_levels(&p.events);
+        let c = crate::report::count_levels(&p.events);
         // The preset's construction: right 34/13/7/4 exactly, left 44/18/11/7 (paper 45/17/11/7).
         let got: Vec<(u64, u64)> = LEVELS_DEG
             .iter()

@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 # cargo decides whether anything changed; a no-op when the binary is current.
 cargo build --release --locked -p rotometer-server --bin rotometer
 
-export ROTOMETER_BIN="${ROTOMETER_BIN:-$PWD/target/release/rotometer}"
+export ROTOMETER_BIN="${ROTOMETER_BIN:-${CARGO_TARGET_DIR:-$PWD/target}/release/rotometer}"
 mkdir -p artifacts/screenshots
 cd tests/browser
 node --test --test-concurrency=1 unit/ e2e/

@@ -9,6 +9,6 @@ cargo fmt --all --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 # The binary the end-to-end and browser tests start (built once, the same way `escargot` would).
 cargo build --release --locked -p rotometer-server --bin rotometer
-export ROTOMETER_BIN="$PWD/target/release/rotometer"
+export ROTOMETER_BIN="${CARGO_TARGET_DIR:-$PWD/target}/release/rotometer"
 cargo test --workspace --locked --release
 ./scripts/test-browser.sh

@@ -21,4 +21,12 @@ fi
 
 # playwright-core has no browser download step; the variable makes sure of it should a future
 # version add one.
-(cd tests/browser && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund)
+# Retried: a registry hiccup (a truncated tarball) must not fail the whole suite.
+for attempt in 1 2 3; do
+  if (cd tests/browser && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund); then
+    exit 0
+  fi
+  echo "install-browser-test-deps: npm ci failed (attempt $attempt), retrying" >&2
+  sleep 5
+done
+exit 1

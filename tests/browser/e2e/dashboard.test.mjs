@@ -243,7 +243,9 @@ describe('dashboard', () => {
     assert.equal(level90.n, withLi);
     const statsRow = page.locator('#cohort-stats tbody tr').first();
     if (level90.wilcoxon) assert.match(await statsRow.locator('.wilcoxon').innerText(), new RegExp(`p = ${fmtP(level90.wilcoxon.p_value).replace(/[.<]/g, '\\$&')}`));
-    assert.match(await statsRow.locator('.mean-li').innerText(), new RegExp(`^\\${fmtLI(level90.mean_li).replace('.', '\\.')}`));
+    // Escape every regex metacharacter of the formatted value (a sign, the decimal point).
+    const meanText = fmtLI(level90.mean_li).replace(/[.*+?^${}()|[\]\\]/g, '\\$&');
+    assert.match(await statsRow.locator('.mean-li').innerText(), new RegExp(`^${meanText}`));
     await screenshot(page, '06-cohort');
 
     // The export buttons download CSV.

@@ -187,7 +187,7 @@ impl<R: Read> CanonicalCsvReader<R> {
                     match k.as_str() {
                         "start_time" => self.meta.start_time = Some(v.clone()),
                         "device_id" => self.meta.device_id = Some(v.clone()),
-                        "rate_hz" => self.meta.nominal_rate_hz = v.parse().ok(),
+                        "rate_hz" | "nominal_rate_hz" => self.meta.nominal_rate_hz = v.parse().ok(),
                         _ => {}
                     }
                     self.meta.annotations.insert(k, v);

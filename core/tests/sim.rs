@@ -2,7 +2,7 @@
 //! mounting, magnetic field), ground truth, presets, writers.
 
 use rotometer_core::counter::{CounterParams, Direction, count_turns};
-use rotometer_core::formats::CanonicalCsvReader;
+use rotometer_core::formats::open_reader;
 use rotometer_core::heading::HeadingTracker;
 use rotometer_core::mounting::detect_vertical;
 use rotometer_core::orientation::{Madgwick, Quaternion, dps_to_rad};
@@ -353,7 +353,8 @@ fn csv_has_the_canonical_layout_and_reads_back_through_the_canonical_reader() {
     );
     assert!(text.lines().any(|l| l == "# nominal_rate_hz: 50"), "{}", &text[..300]);
 
-    let mut reader = CanonicalCsvReader::new(&out[..], "walk.csv").unwrap();
+    // Through format detection, as `analyze` opens files (it applies the metadata comments).
+    let mut reader = open_reader(std::io::Cursor::new(out), "walk.csv", None).unwrap();
     let back = read_all(&mut reader).unwrap();
     assert_eq!(reader.meta().nominal_rate_hz, Some(50.0));
     assert_eq!(reader.meta().device_id.as_deref(), Some("sim-walk-1"));
@@ -374,7 +375,7 @@ fn csv_has_the_canonical_layout_and_reads_back_through_the_canonical_reader() {
     sc7.magnetometer = false;
     let mut out = Vec::new();
     write_recording(&sc7, SimOptions::default(), &mut out).unwrap();
-    let mut reader = CanonicalCsvReader::new(&out[..], "walk7.csv").unwrap();
+    let mut reader = open_reader(std::io::Cursor::new(out), "walk7.csv", None).unwrap();
     let back = read_all(&mut reader).unwrap();
     assert!(!reader.meta().has_magnetometer);
     assert!(back.iter().all(|x| x.mag_ut.is_none()));

@@ -3,7 +3,7 @@
 
 use rotometer_core::SampleSource;
 use rotometer_core::calibration::CalibrationProfile;
-use rotometer_core::formats::CanonicalCsvReader;
+use rotometer_core::formats::open_path;
 use rotometer_core::sim::GroundTruth;
 use rotometer_core::source::read_all;
 use std::path::PathBuf;
@@ -45,11 +45,13 @@ fn writes_recording_truth_and_profile_that_read_back() {
     assert!(stderr.contains("true turns: 90°: L10 R10"), "{stderr}");
     let t: GroundTruth = serde_json::from_str(&std::fs::read_to_string(&truth).unwrap()).unwrap();
     assert_eq!(t.scenario.seed, 7);
-    let mut r = CanonicalCsvReader::new(std::fs::File::open(&csv).unwrap(), "walk.csv").unwrap();
+    let mut r = open_path(&csv, None).unwrap();
     let samples = read_all(&mut r).unwrap();
     assert_eq!(samples.len() as u64, t.samples);
     assert_eq!(t.heading.deg.len() as u64, t.samples);
     assert!(r.meta().has_magnetometer);
+    assert_eq!(r.meta().device_id.as_deref(), Some("sim-walk-7"));
+    assert_eq!(r.meta().nominal_rate_hz, Some(50.0));
     let p = CalibrationProfile::from_json(&std::fs::read_to_string(&prof).unwrap()).unwrap();
     assert_eq!(p.device_id.as_deref(), Some("sim-walk-7"));
     let e = &t.estimated_calibration_profile;
@@ -100,7 +102,7 @@ fn printed_scenario_reproduces_the_preset_byte_for_byte() {
         c.to_str().unwrap(),
     ]);
     assert!(o.status.success());
-    let mut r = CanonicalCsvReader::new(std::fs::File::open(&c).unwrap(), "c.csv").unwrap();
+    let mut r = open_path(&c, None).unwrap();
     let s = read_all(&mut r).unwrap();
     assert_eq!(s.len(), 1000);
     assert!(s.iter().all(|x| x.mag_ut.is_none()));

@@ -244,7 +244,7 @@ impl Subject {
     /// A subject drawn from `population` (deterministic for a seed), other fields default.
     pub fn draw(population: &SubjectPopulation, seed: u64) -> Subject {
         use rand::RngExt;
-        let mut r = rng(seed, Stream::Path);
+        let mut r = rng(seed, Stream::Subject);
         let mut u = |range: [f64; 2]| {
             if range[1] > range[0] {
                 r.random_range(range[0]..range[1])

@@ -25,6 +25,8 @@ pub(crate) enum Stream {
     Calibration = 6,
     /// Building a preset's path (e.g. the day's activities).
     Preset = 7,
+    /// Drawing a subject from a population.
+    Subject = 8,
 }
 
 /// A deterministic generator for one purpose.

@@ -1,7 +1,7 @@
 //! `rotometer simulate`: generate a simulated recording (canonical CSV) and its ground truth.
 //!
-//! The recording streams to disk (constant memory: a 24-hour, 50 Hz day is ~330 MB of CSV and
-//! needs a few MB). Every output is written under a temporary name and renamed when complete,
+//! The recording streams to disk (constant memory: a 24-hour, 50 Hz, 10-channel day is 311 MB
+//! of CSV and needs 7.5 MB peak RSS). Every output is written under a temporary name and renamed when complete,
 //! so a failed or interrupted run never leaves a half-written file behind.
 
 use anyhow::{Context, bail};
@@ -150,7 +150,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
 
     let tmp = partial(out_path);
-    let file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let file = std::fs::File::create(&tmp).with_context(|| {
+        format!(
+            "cannot create {} (written as {} first)",
+            out_path.display(),
+            tmp.display()
+        )
+    })?;
     let written = write_recording(&sc, options, file);
     let (truth, bytes) = match written {
         Ok(v) => v,

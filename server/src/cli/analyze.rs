@@ -105,7 +105,10 @@ impl<W: Write> Observer for HeadingCsv<W> {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let config = args.config()?;
     // Parsing runs on a second thread, overlapping the sequential filter chain.
-    let mut source = rotometer_core::source_thread::ThreadedSource::spawn(open_recording_mapped(&args.file, args.mapping.as_deref())?);
+    let mut source = rotometer_core::source_thread::ThreadedSource::spawn(open_recording_mapped(
+        &args.file,
+        args.mapping.as_deref(),
+    )?);
     let report = match &args.heading_out {
         Some(path) => {
             // Written to a temporary name and renamed at the end: never a half-written file.

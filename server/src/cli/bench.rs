@@ -100,12 +100,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&f)?);
     } else {
         println!("recording: {} ({:.0} MB, {} samples)", f.file, f.file_mb, f.samples);
-        println!("parse canonical CSV: {:.0} MB/s = {:.1} M samples/s", f.parse_mb_per_s, f.parse_msamples_per_s);
+        println!(
+            "parse canonical CSV: {:.0} MB/s = {:.1} M samples/s",
+            f.parse_mb_per_s, f.parse_msamples_per_s
+        );
         for (name, v) in &f.stages_msamples_per_s {
             println!("{name:<38} {v:>7.1} M samples/s");
         }
-        for (name, c) in [("analyze, reader on the same thread", &f.analyze_single_thread), ("analyze, reader on a second thread", &f.analyze_threaded_reader)] {
-            println!("{name:<38} {:>7.3} s, peak RSS {:.1} MB, {} turn events", c.elapsed_s, c.peak_rss_mb, c.turns);
+        for (name, c) in [
+            ("analyze, reader on the same thread", &f.analyze_single_thread),
+            ("analyze, reader on a second thread", &f.analyze_threaded_reader),
+        ] {
+            println!(
+                "{name:<38} {:>7.3} s, peak RSS {:.1} MB, {} turn events",
+                c.elapsed_s, c.peak_rss_mb, c.turns
+            );
         }
     }
     Ok(())
@@ -202,8 +211,15 @@ fn stage_figures(mem: &[Sample]) -> Vec<(String, f64)> {
 
 fn run_child(mode: &str, file: &Path) -> anyhow::Result<ChildFigures> {
     let exe = std::env::current_exe()?;
-    let out = std::process::Command::new(exe).args(["bench", "--child", mode, "--file"]).arg(file).output()?;
-    anyhow::ensure!(out.status.success(), "bench child failed: {}", String::from_utf8_lossy(&out.stderr));
+    let out = std::process::Command::new(exe)
+        .args(["bench", "--child", mode, "--file"])
+        .arg(file)
+        .output()?;
+    anyhow::ensure!(
+        out.status.success(),
+        "bench child failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     Ok(serde_json::from_slice(&out.stdout)?)
 }
 
@@ -222,7 +238,11 @@ fn child(mode: &str, file: &Path) -> anyhow::Result<()> {
     let json = serde_json::to_vec(&report)?;
     let elapsed_s = t.elapsed().as_secs_f64();
     std::hint::black_box(json);
-    let f = ChildFigures { elapsed_s, peak_rss_mb: peak_rss_kb()? as f64 / 1024.0, turns: report.turns.len() };
+    let f = ChildFigures {
+        elapsed_s,
+        peak_rss_mb: peak_rss_kb()? as f64 / 1024.0,
+        turns: report.turns.len(),
+    };
     println!("{}", serde_json::to_string(&f)?);
     Ok(())
 }

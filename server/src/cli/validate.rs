@@ -9,8 +9,8 @@ use rotometer_core::mounting::MountingSpec;
 use rotometer_core::orientation::Method;
 use rotometer_core::pipeline::AnalysisConfig;
 use rotometer_core::validation::{
-    self, campaign, AlignParams, ClassifyParams, DecimatedHeading, MethodRun, RecordingValidation, ReferencePath,
-    ValidationParams, ValidationReport, analyze_with_heading,
+    self, AlignParams, ClassifyParams, DecimatedHeading, MethodRun, RecordingValidation, ReferencePath,
+    ValidationParams, ValidationReport, analyze_with_heading, campaign,
 };
 use std::io::Write;
 use std::path::PathBuf;

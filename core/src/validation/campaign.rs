@@ -467,13 +467,14 @@ fn agreement(
         let mut counts = BTreeMap::new();
         let mut error_rate_pct = BTreeMap::new();
         let mut rates: BTreeMap<u32, Vec<f64>> = BTreeMap::new();
-        for (events, heading) in runs {
+        for (module, (events, _)) in runs.iter().enumerate() {
+            // Aligned on the module's MARG heading, as in the campaign.
             let v = super::validate_recording(
                 "module",
                 truth.duration_s,
                 profile,
-                m.name(),
-                heading,
+                Method::Marg.name(),
+                &per_method[0][module].1,
                 &[MethodRun {
                     method: m.name().to_string(),
                     events: events.clone(),
@@ -634,6 +635,7 @@ impl CampaignReport {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::report::count_levels;
 
     #[test]
     fn the_map_of_the_paper_path_gives_the_papers_reference_counts_closely() {

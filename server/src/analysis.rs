@@ -2,11 +2,17 @@
 //! recording, checking it, analysing it, and making a calibration profile from a session.
 //! Everything here is synchronous and CPU-bound; callers run it on the blocking pool.
 
-use rotometer_core::error::ReadError;
+use rotometer_core::calibration::session::TOOL_VERSION;
+use rotometer_core::calibration::{CalibrationOptions, CalibrationProfile, QualityReport, calibrate};
+use rotometer_core::error::{ReadError, Warning};
+use rotometer_core::formats::compressed::CountingReader;
+use rotometer_core::formats::{BoxedSource, OpenOptions};
 use rotometer_core::pipeline::{AnalysisConfig, AnalysisError, Observer};
+use rotometer_core::recording::RecordingMeta;
 use rotometer_core::report::AnalysisReport;
 use rotometer_core::sample::Sample;
 use rotometer_core::source::SampleSource;
+use rotometer_core::source_thread::ThreadedSource;
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -14,29 +20,55 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Samples read per block when checking an upload.
 const CHECK_BLOCK_SAMPLES: usize = 65_536;
 
-/// Opens a recording file with the reader for its format. `name` is the file name the user
-/// gave; errors and warnings name it.
+/// Most samples a calibration session may have (default 1 440 000: two hours at 200 Hz; the
+/// protocol takes 3–5 minutes). A session is held in memory for the fits (≈ 90 bytes a sample,
+/// so at most ≈ 130 MB), so a recording uploaded as a session by mistake is refused instead.
+pub const MAX_SESSION_SAMPLES: u64 = 1_440_000;
+
+/// Opens a recording file of any supported format — canonical CSV, Axivity CWA, either of them
+/// gzip- or zstd-compressed — recognised by content (`rotometer_core::formats`, the same code as
+/// every offline subcommand). `name` is the file name the user gave: errors, warnings and the
+/// report's `input.source` name it, never the store's path.
 ///
-/// Today this is the canonical CSV reader; when `formats::open_path` (CWA, mapped CSV,
-/// compressed input, detection by content) lands it replaces this body and nothing else.
-pub fn open_source(path: &Path, name: &str) -> Result<Box<dyn SampleSource + Send>, ReadError> {
-    let io = |source| ReadError::Io {
-        file: name.to_string(),
-        source,
-    };
-    let file = std::fs::File::open(path).map_err(io)?;
-    let total = file.metadata().map_err(io)?.len();
-    let reader = rotometer_core::formats::canonical_csv::CanonicalCsvReader::new(
-        std::io::BufReader::with_capacity(1 << 16, file),
-        name,
-    )?
-    .with_total_bytes(total);
-    Ok(Box::new(reader))
+/// `formats::open_path` is not used because it labels everything with the path; this is its
+/// body with the user's name, and progress over the stored (possibly compressed) bytes.
+pub fn open_source(path: &Path, name: &str) -> Result<BoxedSource, ReadError> {
+    let file = std::fs::File::open(path).map_err(|e| rotometer_core::formats::io_error(name, e))?;
+    let total = file.metadata().map(|m| m.len()).unwrap_or(0);
+    let (counted, consumed) = CountingReader::new(std::io::BufReader::with_capacity(1 << 16, file));
+    let inner = rotometer_core::formats::open_reader_with(counted, name, None, &OpenOptions::default())?;
+    Ok(Box::new(ByteProgress { inner, consumed, total }))
+}
+
+/// A source that reports progress as the share of the stored file's bytes read.
+struct ByteProgress {
+    inner: BoxedSource,
+    consumed: Arc<AtomicU64>,
+    total: u64,
+}
+
+impl SampleSource for ByteProgress {
+    fn meta(&self) -> &RecordingMeta {
+        self.inner.meta()
+    }
+    fn read_block(&mut self, out: &mut Vec<Sample>, max: usize) -> Result<usize, ReadError> {
+        self.inner.read_block(out, max)
+    }
+    fn warnings(&self) -> &[Warning] {
+        self.inner.warnings()
+    }
+    fn progress(&self) -> Option<f64> {
+        if self.total == 0 {
+            return self.inner.progress();
+        }
+        Some((self.consumed.load(Ordering::Relaxed) as f64 / self.total as f64).min(1.0))
+    }
 }
 
 /// What an upload check learned about a recording.
 #[derive(Debug, Clone)]
 pub struct Inspection {
+    /// [`format_label`] of the file.
     pub format: Option<String>,
     pub start_time: Option<String>,
     pub device_serial: Option<String>,
@@ -45,8 +77,9 @@ pub struct Inspection {
 }
 
 /// Reads the whole file once (streaming, bounded memory) so that a malformed or truncated
-/// upload is refused with every problem listed before anything is registered.
-pub fn inspect(path: &Path, name: &str) -> Result<Inspection, ReadError> {
+/// upload is refused with every problem listed before anything is registered. With
+/// `max_samples`, a longer file is refused as soon as it passes the limit.
+pub fn inspect(path: &Path, name: &str, max_samples: Option<u64>) -> Result<Inspection, ReadError> {
     let mut src = open_source(path, name)?;
     let mut block: Vec<Sample> = Vec::with_capacity(CHECK_BLOCK_SAMPLES);
     let mut samples = 0u64;
@@ -61,6 +94,16 @@ pub fn inspect(path: &Path, name: &str) -> Result<Inspection, ReadError> {
         first_t.get_or_insert(block[0].t_s);
         last_t = block[n - 1].t_s;
         samples += n as u64;
+        if let Some(max) = max_samples
+            && samples > max
+        {
+            return Err(ReadError::Unsupported {
+                file: name.to_string(),
+                reason: format!(
+                    "more than {max} samples: too long for a calibration session (the protocol takes a few minutes)"
+                ),
+            });
+        }
     }
     if samples == 0 {
         return Err(ReadError::Unsupported {
@@ -70,7 +113,7 @@ pub fn inspect(path: &Path, name: &str) -> Result<Inspection, ReadError> {
     }
     let meta = src.meta();
     Ok(Inspection {
-        format: meta.format.map(format_name),
+        format: format_label(meta),
         start_time: meta.start_time.clone(),
         device_serial: meta.device_id.clone(),
         samples,
@@ -84,6 +127,16 @@ pub fn format_name(f: rotometer_core::recording::Format) -> String {
         .ok()
         .and_then(|v| v.as_str().map(str::to_string))
         .unwrap_or_default()
+}
+
+/// The format stored on a recording: [`format_name`], plus `+gzip` / `+zstd` when the upload
+/// was compressed (e.g. `canonical_csv+gzip`, `cwa+zstd`).
+pub fn format_label(meta: &RecordingMeta) -> Option<String> {
+    let base = format_name(meta.format?);
+    Some(match meta.annotations.get("input.compression") {
+        Some(c) => format!("{base}+{c}"),
+        None => base,
+    })
 }
 
 /// Progress shared with the job's heartbeat: an `f64` fraction stored as bits.
@@ -107,36 +160,155 @@ impl Observer for ProgressObserver {
     }
 }
 
-/// Analyses one stored recording with the given configuration.
+/// Analyses one stored recording with the given configuration, exactly as `rotometer analyze`
+/// does (same opener, same pipeline, parsing on a second thread like the offline command), so
+/// the stored report equals `rotometer analyze --json` for the same file and options.
 pub fn analyze_file(
     path: &Path,
     name: &str,
     config: &AnalysisConfig,
     progress: Progress,
 ) -> Result<AnalysisReport, AnalysisError> {
-    let mut src = open_source(path, name)?;
+    let mut src = ThreadedSource::spawn(open_source(path, name)?);
     let mut obs = ProgressObserver(progress);
     rotometer_core::pipeline::analyze(&mut src, config, &mut obs)
+}
+
+/// Options of a calibration from a session (the `rotometer calibrate` flags the server offers).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct SessionOptions {
+    /// Whole turns per rotation block; `None` = the core's default (10, the paper's protocol).
+    pub turns: Option<u32>,
+    /// Also fit a soft-iron ellipsoid and use it when it passes.
+    pub soft_iron: bool,
+    /// Make magnetometer findings fatal.
+    pub require_magnetometer: bool,
+}
+
+impl SessionOptions {
+    /// The core's options these describe.
+    pub fn calibration_options(&self) -> CalibrationOptions {
+        let d = CalibrationOptions::default();
+        CalibrationOptions {
+            expected_turns: self.turns.unwrap_or(d.expected_turns),
+            soft_iron: self.soft_iron,
+            require_magnetometer: self.require_magnetometer,
+            ..d
+        }
+    }
 }
 
 /// A profile computed from a calibration session, with its quality report.
 #[derive(Debug, Clone)]
 pub struct SessionCalibration {
-    pub profile: rotometer_core::calibration::CalibrationProfile,
+    pub profile: CalibrationProfile,
     pub quality: serde_json::Value,
     /// Start of the session (from the file), where known.
     pub session_start: Option<String>,
 }
 
-/// Whether this build can compute profiles from calibration sessions. The session code
-/// (`rotometer_core::calibration` session fitting) is being written on its own branch; until it
-/// is merged the server refuses session uploads with 501 instead of queueing jobs that cannot
-/// succeed. Profile JSON uploads work regardless.
-pub const SESSION_CALIBRATION_AVAILABLE: bool = false;
+/// Whether this build can compute profiles from calibration sessions (it can: the session fit
+/// is `rotometer_core::calibration::calibrate`). Kept as a constant so a build without it
+/// could refuse session uploads with 501 instead of queueing jobs that cannot succeed.
+pub const SESSION_CALIBRATION_AVAILABLE: bool = true;
 
-/// Computes a calibration profile from a raw calibration session file.
-pub fn calibrate_session(_path: &Path, name: &str) -> Result<SessionCalibration, String> {
-    Err(format!(
-        "{name}: computing a profile from a calibration session is not available in this build"
-    ))
+/// Computes a calibration profile from a raw calibration session file of device `serial`, with
+/// the core's [`calibrate`] (the code `rotometer calibrate` runs). `Err` is the reason for the
+/// failed job: an unreadable file, a session of another device, or a session that fails its
+/// checks (every fatal finding listed) — no profile is made from a failing session.
+pub fn calibrate_session(
+    path: &Path,
+    name: &str,
+    serial: &str,
+    options: &SessionOptions,
+) -> Result<SessionCalibration, String> {
+    let mut src = open_source(path, name).map_err(|e| e.to_string())?;
+    let samples = read_session(&mut src, name).map_err(|e| e.to_string())?;
+    let mut meta = src.meta().clone();
+    match meta.device_id.as_deref() {
+        Some(id) if id != serial => {
+            return Err(format!("{name}: the session is of device '{id}', not '{serial}'"));
+        }
+        Some(_) => {}
+        None => meta.device_id = Some(serial.to_string()),
+    }
+    let opts = options.calibration_options();
+    if opts.expected_turns == 0 {
+        return Err("turns must be at least 1".into());
+    }
+    let cal = calibrate(&samples, &meta, None, &opts).map_err(|e| e.to_string())?;
+    if !cal.passed() {
+        return Err(failed_session_message(name, &cal.report));
+    }
+    let mut profile = cal.profile;
+    stamp_profile(&mut profile);
+    let quality = serde_json::to_value(&cal.report).map_err(|e| format!("quality report: {e}"))?;
+    Ok(SessionCalibration {
+        profile,
+        quality,
+        session_start: meta.start_time,
+    })
+}
+
+/// Reads a whole session (the fits need several passes), refusing one longer than
+/// [`MAX_SESSION_SAMPLES`] before it fills the memory.
+fn read_session(src: &mut BoxedSource, name: &str) -> Result<Vec<Sample>, ReadError> {
+    let mut out = Vec::new();
+    while src.read_block(&mut out, CHECK_BLOCK_SAMPLES)? > 0 {
+        if out.len() as u64 > MAX_SESSION_SAMPLES {
+            return Err(ReadError::Unsupported {
+                file: name.to_string(),
+                reason: format!("more than {MAX_SESSION_SAMPLES} samples: too long for a calibration session"),
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// `"NAME: calibration session failed N check(s): [code] message; …"`.
+fn failed_session_message(name: &str, report: &QualityReport) -> String {
+    let fatal: Vec<String> = report
+        .verdict
+        .reasons
+        .iter()
+        .filter(|r| r.fatal)
+        .map(|r| format!("[{}] {}", reason_code(r), r.message))
+        .collect();
+    format!(
+        "{name}: calibration session failed {} check(s): {}",
+        fatal.len(),
+        fatal.join("; ")
+    )
+}
+
+/// The stable (snake_case) name of a reason's code.
+fn reason_code(r: &rotometer_core::calibration::Reason) -> String {
+    serde_json::to_value(r.code)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_else(|| format!("{:?}", r.code))
+}
+
+/// Marks a computed profile with when and by what it was made (`rotometer calibrate` and the
+/// server's calibrate job both call this, so their profiles carry the same fields).
+pub fn stamp_profile(profile: &mut CalibrationProfile) {
+    profile.created_at = Some(now_utc_iso8601());
+    profile.tool_version = Some(format!("rotometer {} ({TOOL_VERSION})", env!("CARGO_PKG_VERSION")));
+}
+
+/// The current time as ISO-8601 UTC, whole seconds (`2026-01-31T12:00:00Z`).
+pub fn now_utc_iso8601() -> String {
+    jiff::Timestamp::now().strftime("%Y-%m-%dT%H:%M:%SZ").to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_profile_timestamp_parses_back_as_utc() {
+        let s = super::now_utc_iso8601();
+        let t: jiff::Timestamp = s.parse().unwrap();
+        assert_eq!(t.strftime("%Y-%m-%dT%H:%M:%SZ").to_string(), s);
+        assert!(s.ends_with('Z') && s.len() == 20, "{s}");
+    }
 }

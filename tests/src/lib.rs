@@ -370,3 +370,60 @@ pub fn count_files(dir: &Path) -> usize {
         })
         .sum()
 }
+
+/// Runs `rotometer analyze --json FLAGS FILE` (the offline analysis) and returns its document.
+pub fn offline_analyze(file: &Path, flags: &[&str]) -> serde_json::Value {
+    let out = Command::new(binary())
+        .arg("analyze")
+        .arg("--json")
+        .args(flags)
+        .arg(file)
+        .output()
+        .expect("running rotometer analyze");
+    assert!(
+        out.status.success(),
+        "offline analyze of {} failed: {}",
+        file.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("analyze --json prints JSON")
+}
+
+/// Asserts that a server result (`GET /recordings/{rec}/result`) is the offline
+/// `rotometer analyze --json` document for the same file and options, field by field and
+/// exactly (floats included). The only differences allowed are what the server adds by design:
+/// the `provenance` object, the calibration warning in `input.warnings` (kind `calibration`),
+/// and `input.source`, which names the uploaded file rather than a local path.
+pub fn assert_same_report(server: &serde_json::Value, offline: &serde_json::Value) {
+    let mut s = server.clone();
+    let mut o = offline.clone();
+    assert!(
+        s.as_object_mut().unwrap().remove("provenance").is_some(),
+        "the server result has no provenance"
+    );
+    for doc in [&mut s, &mut o] {
+        doc["input"]["source"] = serde_json::Value::Null;
+    }
+    if let Some(w) = s["input"]["warnings"].as_array_mut() {
+        w.retain(|w| w["kind"] != "calibration");
+    }
+    let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+    assert_eq!(keys(&s), keys(&o), "server and offline documents have different fields");
+    for (key, value) in o.as_object().unwrap() {
+        if *value != s[key] {
+            let show = |v: &serde_json::Value| {
+                let t = v.to_string();
+                if t.len() > 2000 {
+                    format!("{}…", &t[..2000])
+                } else {
+                    t
+                }
+            };
+            panic!(
+                "server and offline '{key}' differ:\nserver:  {}\noffline: {}",
+                show(&s[key]),
+                show(value)
+            );
+        }
+    }
+}

@@ -9,20 +9,6 @@ use std::time::Duration;
 
 const JOB_TIMEOUT: Duration = Duration::from_secs(120);
 
-fn offline_analyze(file: &std::path::Path, method: &str) -> serde_json::Value {
-    let out = std::process::Command::new(binary())
-        .args(["analyze", "--json", "--method", method])
-        .arg(file)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "offline analyze failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("analyze --json prints JSON")
-}
-
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn full_flow_matches_offline_analysis() {
     let dir = tempfile::tempdir().unwrap();
@@ -102,26 +88,27 @@ async fn full_flow_matches_offline_analysis() {
     let done = c.wait_job(&job, JOB_TIMEOUT).await;
     assert_eq!(done["state"], "succeeded", "{done}");
     assert_eq!(done["progress"], 1.0);
-    assert_eq!(
+    assert!(
         done["result"]["url"]
             .as_str()
             .unwrap()
             .starts_with(&format!("/api/v1/recordings/{rec}/result")),
-        true
+        "{done}"
     );
 
     let res = c.get(&format!("/api/v1/recordings/{rec}/result")).await;
     assert_eq!(res.status, 200, "{}", res.text);
-    let offline = offline_analyze(&real, "imu");
-    for key in ["counts", "turns", "segments"] {
-        assert_eq!(res.json[key], offline[key], "server and offline '{key}' differ");
-    }
-    assert_eq!(res.json["method"]["name"], offline["method"]["name"]);
-    assert_eq!(
-        res.json["heading"]["deg"], offline["heading"]["deg"],
-        "heading series differs"
+    let offline = offline_analyze(&real, &["--method", "imu"]);
+    // The whole document, exactly (only provenance, the file label and the server's
+    // calibration warning differ by design).
+    assert_same_report(&res.json, &offline);
+    assert!(
+        offline["ambulation"].is_object(),
+        "ambulation is on by default: {}",
+        offline["ambulation"]
     );
-    assert_eq!(res.json["input"]["samples"], offline["input"]["samples"]);
+    assert_eq!(res.json["input"]["source"], "HA_001_Test11_Trial1.csv");
+    assert_eq!(up.json["recording"]["format"], "canonical_csv");
     // Provenance: the file, the job, the algorithm, and no profile (the recording has no device
     // serial in the file and none was given), with a warning saying so.
     let prov = &res.json["provenance"];

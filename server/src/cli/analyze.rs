@@ -95,10 +95,10 @@ struct HeadingCsv<W: Write> {
 
 impl<W: Write> Observer for HeadingCsv<W> {
     fn heading(&mut self, t_s: f64, heading_deg: f64) {
-        if self.error.is_none() {
-            if let Err(e) = writeln!(self.out, "{t_s},{heading_deg:.4}") {
-                self.error = Some(e);
-            }
+        if self.error.is_none()
+            && let Err(e) = writeln!(self.out, "{t_s},{heading_deg:.4}")
+        {
+            self.error = Some(e);
         }
     }
 }

@@ -7,7 +7,6 @@
 
 use anyhow::{Context, bail};
 use rotometer_core::SampleSource;
-use rotometer_core::calibration::session::TOOL_VERSION;
 use rotometer_core::calibration::{BlockList, CalibrationOptions, calibrate};
 use rotometer_core::source::read_all;
 use std::io::Write;
@@ -87,8 +86,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let n = cal.report.verdict.reasons.iter().filter(|r| r.fatal).count();
         bail!("{name}: calibration session failed {n} check(s); no profile written (--force writes it anyway)");
     }
-    cal.profile.created_at = Some(now_utc_iso8601());
-    cal.profile.tool_version = Some(format!("rotometer {} ({TOOL_VERSION})", env!("CARGO_PKG_VERSION")));
+    rotometer_server::analysis::stamp_profile(&mut cal.profile);
     let json = serde_json::to_string_pretty(&cal.profile)?;
     match &args.out {
         Some(path) => {
@@ -119,20 +117,4 @@ fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
     std::fs::write(&tmp, format!("{text}\n")).with_context(|| format!("{name}: cannot write"))?;
     std::fs::rename(&tmp, path).with_context(|| format!("{name}: cannot write"))?;
     Ok(())
-}
-
-/// The current time as ISO-8601 UTC, whole seconds (`2026-01-31T12:00:00Z`).
-fn now_utc_iso8601() -> String {
-    jiff::Timestamp::now().strftime("%Y-%m-%dT%H:%M:%SZ").to_string()
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn the_profile_timestamp_parses_back_as_utc() {
-        let s = super::now_utc_iso8601();
-        let t: jiff::Timestamp = s.parse().unwrap();
-        assert_eq!(t.strftime("%Y-%m-%dT%H:%M:%SZ").to_string(), s);
-        assert!(s.ends_with('Z') && s.len() == 20, "{s}");
-    }
 }

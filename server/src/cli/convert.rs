@@ -84,7 +84,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             return Err(e);
         }
     };
-    std::fs::rename(&tmp, &args.out).with_context(|| format!("renaming {} to {}", tmp.display(), args.out.display()))?;
+    std::fs::rename(&tmp, &args.out)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), args.out.display()))?;
     let warnings = src.warnings().to_vec();
     if args.sidecar {
         let mut p = args.out.as_os_str().to_owned();

@@ -45,7 +45,8 @@ impl Timing {
 
 /// Loads `--mapping` if given.
 pub fn load_mapping(path: Option<&PathBuf>) -> anyhow::Result<Option<Mapping>> {
-    path.map(|p| Mapping::from_path(p).map_err(anyhow::Error::from)).transpose()
+    path.map(|p| Mapping::from_path(p).map_err(anyhow::Error::from))
+        .transpose()
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -53,7 +54,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut src = open_path_with(&args.input, mapping.as_ref(), &args.cwa_timing.options())?;
     let summary = RecordingSummary::scan(&mut *src)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary).context("serialising the summary")?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).context("serialising the summary")?
+        );
     } else {
         print!("{}", summary.to_text());
     }

@@ -21,8 +21,15 @@ pub struct CreateQuery {
     pub valid_from: Option<String>,
     /// Validity end (exclusive); default open-ended.
     pub valid_to: Option<String>,
-    /// Session file name (sessions only).
+    /// Session file name (sessions only; errors name it).
     pub file_name: Option<String>,
+    /// Whole turns per rotation block in the protocol (sessions only; default 10), as
+    /// `rotometer calibrate --turns`.
+    pub turns: Option<u32>,
+    /// Also fit a soft-iron ellipsoid (sessions only), as `rotometer calibrate --soft-iron`.
+    pub soft_iron: Option<bool>,
+    /// Make magnetometer findings fatal (sessions only), as `--require-magnetometer`.
+    pub require_magnetometer: Option<bool>,
 }
 
 /// Answer of a calibration upload: the new profile (JSON), or the job computing it (session).
@@ -52,8 +59,10 @@ fn norm_opt(v: Option<&str>, name: &str) -> ApiResult<Option<String>> {
 }
 
 /// Adds a calibration profile version. `Content-Type: application/json` = a profile JSON
-/// (stored at once, 201 with `profile`); any other body = a raw calibration session, streamed
-/// and analysed by a `calibrate` job (201 with `job`).
+/// (stored at once, 201 with `profile`); any other body = a raw calibration session (any
+/// recording format), streamed, checked like a recording upload (422 with every problem), and
+/// fitted by a `calibrate` job (201 with `job`); the job's success adds the profile version,
+/// a session failing its checks fails the job with the reasons.
 #[utoipa::path(post, path = "/api/v1/devices/{device}/calibrations", tag = "calibrations", params(CreateQuery),
     responses((status = 201, body = CalibrationCreated), (status = 422, body = crate::error::Problem)))]
 pub async fn create(
@@ -145,12 +154,51 @@ pub async fn create(
             "computing profiles from calibration sessions is not in this build yet; upload a profile JSON (Content-Type: application/json)".into(),
         ));
     }
+    if q.turns == Some(0) {
+        return Err(ApiError::bad_request("turns must be at least 1"));
+    }
+    if let (Some(from), Some(to)) = (&valid_from, &valid_to)
+        && to <= from
+    {
+        return Err(ApiError::bad_request("valid_to must be after valid_from"));
+    }
     let staged = crate::upload::stage_body(&st, &headers, body).await?;
+    // Check the whole file before anything is stored or queued, as for recordings.
+    let path = staged.path().to_path_buf();
+    let name = q.file_name.clone().unwrap_or_else(|| "session".to_string());
+    let permit = st
+        .jobs
+        .cpu
+        .clone()
+        .acquire_owned()
+        .await
+        .map_err(|e| ApiError::Internal(e.into()))?;
+    let inspection = tokio::task::spawn_blocking(move || {
+        let r = crate::analysis::inspect(&path, &name, Some(crate::analysis::MAX_SESSION_SAMPLES));
+        drop(permit);
+        r
+    })
+    .await
+    .map_err(|e| ApiError::Internal(anyhow::anyhow!("session check panicked: {e}")))?
+    .map_err(super::recordings::read_error)?;
+    if let Some(id) = inspection.device_serial.as_deref()
+        && id != dev.serial
+    {
+        return Err(ApiError::Unprocessable {
+            detail: format!("the session is of device '{id}', not '{}'", dev.serial),
+            issues: Vec::new(),
+        });
+    }
     let committed = st.store.commit(staged).await?;
     let params = crate::jobs::calibrate::CalibrateParams {
         valid_from,
         valid_to,
         file_name: q.file_name.clone(),
+        options: crate::analysis::SessionOptions {
+            turns: q.turns,
+            soft_iron: q.soft_iron.unwrap_or(false),
+            require_magnetometer: q.require_magnetometer.unwrap_or(false),
+        },
     };
     let params_json = serde_json::to_string(&params).map_err(|e| ApiError::Internal(e.into()))?;
     let outcome = async {

@@ -30,13 +30,19 @@ pub struct AnalysisOptions {
     pub beta: Option<f64>,
     /// `auto` or signed axes (`-z,y,x`); default the device's mounting.
     pub mounting: Option<String>,
-    /// `auto` or `off`; default auto (off for the `raw` method).
+    /// `auto`, `track` or `off`; default auto (off for the `raw` method).
     pub gyro_bias: Option<String>,
+    /// `on` (default): count turns only inside detected walking segments; `off`: over all data.
+    pub ambulation: Option<String>,
     /// File name to record (uploads; default none).
     pub file_name: Option<String>,
 }
 
 /// The analysis configuration a job stores (without the profile, which is chosen at run time).
+/// It starts from the pipeline's defaults — the same as `rotometer analyze` without flags — and
+/// each option given replaces the matching `analyze` flag (`--method`, `--beta`, `--mounting`,
+/// `--gyro-bias`, `--ambulation`), so a result equals `rotometer analyze --json` with those
+/// flags.
 pub fn build_config(opts: &AnalysisOptions, device_mounting: Option<&str>) -> ApiResult<AnalysisConfig> {
     let mut c = AnalysisConfig::default();
     if let Some(m) = opts.method.as_deref() {
@@ -59,12 +65,16 @@ pub fn build_config(opts: &AnalysisOptions, device_mounting: Option<&str>) -> Ap
         None => None,
         Some("auto") => Some(GyroBiasMode::Auto),
         Some("off") => Some(GyroBiasMode::Off),
+        Some("track") => Some(GyroBiasMode::Track),
         Some(o) => {
             return Err(ApiError::bad_request(format!(
-                "gyro_bias must be 'auto' or 'off', got '{o}'"
+                "gyro_bias must be 'auto', 'track' or 'off', got '{o}'"
             )));
         }
     };
+    if let Some(a) = opts.ambulation.as_deref() {
+        c.ambulation = a.parse().map_err(ApiError::bad_request)?;
+    }
     Ok(c)
 }
 
@@ -154,7 +164,7 @@ async fn register(
         .await
         .map_err(|e| ApiError::Internal(e.into()))?;
     let inspection = tokio::task::spawn_blocking(move || {
-        let r = analysis::inspect(&path, &name);
+        let r = analysis::inspect(&path, &name, None);
         drop(permit);
         r
     })
@@ -404,7 +414,7 @@ pub async fn reanalyze(
     let Json(opts) = opts?;
     if opts.device.is_some() || opts.file_name.is_some() {
         return Err(ApiError::bad_request(
-            "a re-analysis takes method, beta, mounting and gyro_bias only",
+            "a re-analysis takes method, beta, mounting, gyro_bias and ambulation only",
         ));
     }
     let device = match &r.device_id {

@@ -1,7 +1,7 @@
 //! The `calibrate` job: a calibration session file → a new immutable profile version.
 
 use super::{JobError, run_cpu};
-use crate::analysis::{self, Progress};
+use crate::analysis::{self, Progress, SessionOptions};
 use crate::app::AppState;
 use crate::db::{self, jobs::Job};
 use serde::{Deserialize, Serialize};
@@ -13,6 +13,9 @@ pub struct CalibrateParams {
     pub valid_from: Option<String>,
     pub valid_to: Option<String>,
     pub file_name: Option<String>,
+    /// The `rotometer calibrate` options (turns per block, soft iron, magnetometer required).
+    #[serde(default)]
+    pub options: SessionOptions,
 }
 
 pub async fn execute(state: &AppState, owner: &str, job: &Job, progress: Progress) -> Result<(), JobError> {
@@ -27,17 +30,30 @@ pub async fn execute(state: &AppState, owner: &str, job: &Job, progress: Progres
         .ok_or_else(|| JobError::Permanent("calibrate job without a session file".into()))?;
     let params: CalibrateParams =
         serde_json::from_str(&job.params_json).map_err(|e| JobError::Permanent(format!("job parameters: {e}")))?;
-    let path = state.store.local_path(&key).await?;
-    let name = params.file_name.clone().unwrap_or_else(|| key.clone());
-    let out = run_cpu(state, move || analysis::calibrate_session(&path, &name))
+    let device = db::devices::get_any(pool, &device_id)
         .await?
-        .map_err(JobError::Permanent)?;
+        .ok_or_else(|| JobError::Permanent(format!("device {device_id} no longer exists")))?;
+    let path = state.store.local_path(&key).await?;
+    let name = params.file_name.clone().unwrap_or_else(|| "session".to_string());
+    let options = params.options;
+    let out = run_cpu(state, move || {
+        analysis::calibrate_session(&path, &name, &device.serial, &options)
+    })
+    .await?
+    .map_err(JobError::Permanent)?;
     progress.set(1.0);
     let valid_from = params
         .valid_from
         .clone()
         .or_else(|| out.session_start.as_deref().and_then(crate::timeutil::normalize))
         .unwrap_or_else(|| job.created_at.clone());
+    if let Some(to) = &params.valid_to
+        && *to <= valid_from
+    {
+        return Err(JobError::Permanent(format!(
+            "valid_to ({to}) is not after the profile's valid_from ({valid_from}, the session's start)"
+        )));
+    }
     let profile_json = serde_json::to_string(&out.profile).map_err(|e| JobError::Transient(e.into()))?;
     let quality_json = out.quality.to_string();
 

@@ -92,6 +92,17 @@ def main():
         big = os.path.join(tmp, "day.csv")
         t = time.time(); gen_csv(big, a.hours * 3600, 50.0, 1); gen_s = time.time() - t
         size = os.path.getsize(big)
+        # Disk-speed reference: what the upload has to do at least — read the file, write a copy
+        # in the data directory's file system, hash it (SHA-256), fsync — in one process.
+        import hashlib
+        t = time.time()
+        h = hashlib.sha256()
+        with open(big, "rb") as src, open(os.path.join(tmp, "copy.tmp"), "wb") as dst:
+            while chunk := src.read(1 << 20):
+                h.update(chunk); dst.write(chunk)
+            dst.flush(); os.fsync(dst.fileno())
+        copy_s = time.time() - t
+        os.remove(os.path.join(tmp, "copy.tmp"))
         base_rss = rss_kib(srv.pid, "VmRSS")
         t = time.time()
         # curl streams the file from disk (Python's http.client would be the bottleneck).
@@ -111,6 +122,7 @@ def main():
         offline_s = time.time() - t
         print(f"upload: {size/1e6:.0f} MB ({a.hours:g} h at 50 Hz) in {up_s:.2f} s = {size/1e6/up_s:.0f} MB/s "
               f"(includes the full-file check); server RSS before {base_rss/1024:.0f} MiB, peak during upload {upload_peak/1024:.0f} MiB")
+        print(f"disk reference: read + copy + SHA-256 + fsync of the same file in {copy_s:.2f} s = {size/1e6/copy_s:.0f} MB/s")
         print(f"job: {job_s:.2f} s after the upload answered (offline analyze of the same file: {offline_s:.2f} s); "
               f"server peak RSS including the job {job_peak/1024:.0f} MiB; (file generation {gen_s:.0f} s)")
         os.remove(big)

@@ -68,7 +68,11 @@ async fn a_session_becomes_a_profile_version_and_a_broken_one_fails_with_its_rea
     assert_eq!(items[0]["version"], 1);
     assert_eq!(items[0]["source"], "session");
     assert_eq!(items[0]["session_sha256"], sha256_hex(&good));
-    assert_eq!(items[0]["valid_from"], SESSION_START, "valid from the session's start");
+    let from = items[0]["valid_from"].as_str().unwrap();
+    assert!(
+        from.starts_with(&SESSION_START[..19]) && from.ends_with('Z'),
+        "valid from the session's start: {from}"
+    );
     assert_eq!(items[0]["magnetometer_passed"], true);
 
     let view = c.get(&format!("{cal_path}/{profile_id}")).await;

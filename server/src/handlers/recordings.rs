@@ -90,6 +90,18 @@ pub struct UploadResponse {
 
 /// Maps a reader's rejection to 422 with every issue listed.
 pub fn read_error(e: ReadError) -> ApiError {
+    // One problem (an unrecognised format, a decompression failure, a truncated stream) is
+    // listed as the one issue, so `issues` is never empty for a refused file.
+    let single = |detail: String, file: String, reason: String| ApiError::Unprocessable {
+        detail,
+        issues: vec![rotometer_core::error::Issue {
+            at: rotometer_core::error::Location {
+                file,
+                ..Default::default()
+            },
+            reason,
+        }],
+    };
     match e {
         ReadError::Invalid { issues, .. } => {
             let issues_copy = issues.clone();
@@ -104,10 +116,8 @@ pub fn read_error(e: ReadError) -> ApiError {
                 issues: issues_copy,
             }
         }
-        other => ApiError::Unprocessable {
-            detail: other.to_string(),
-            issues: Vec::new(),
-        },
+        ReadError::Unsupported { file, reason } => single(format!("{file}: {reason}"), file, reason),
+        ReadError::Io { file, source } => single(format!("{file}: {source}"), file, source.to_string()),
     }
 }
 

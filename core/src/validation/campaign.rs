@@ -642,7 +642,7 @@ mod tests {
         let sc = preset("paper-path").unwrap();
         let map = reference_from_map(&sc);
         let p = map.profile(5.0, &crate::counter::CounterParams::default());
-        let c = crate::report::count_levels(&p.events);
+        let c = count_levels(&p.events);
         let got: Vec<(u64, u64)> = LEVELS_DEG
             .iter()
             .map(|l| (c[&l.to_string()].left, c[&l.to_string()].right))

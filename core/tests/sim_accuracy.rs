@@ -15,7 +15,8 @@ use rotometer_core::pipeline::{AnalysisConfig, GyroBiasMode, NoObserver, analyze
 use rotometer_core::report::AnalysisReport;
 use rotometer_core::sim::presets::{paper_path, walk};
 use rotometer_core::sim::{
-    GroundTruth, MagneticParams, Scenario, SensorErrors, SimOptions, SimSource, Subject, SubjectPopulation,
+    GroundTruth, MagneticParams, PathElement, Posture, Scenario, SensorErrors, SimOptions, SimSource, Subject,
+    SubjectPopulation,
 };
 
 /// The paper's IMU column (Table 2, total turns, %), by level.
@@ -163,4 +164,53 @@ fn realistic_errors_with_calibration_stay_below_the_papers_imu_error_rates() {
             "IMU {level}°: {rate:.2} % ≥ the paper's {paper} % (all levels: {got:?})"
         );
     }
+}
+
+/// A recording that starts lying down (a night before the first walk): the prefix holds no
+/// movement, so its gravity points along the body's forward axis. The pipeline keeps watching
+/// and re-decides the mounting once it has seen 30 s of movement; the walk's turns are then
+/// counted exactly, and the report says that and when the mounting changed.
+#[test]
+fn a_recording_that_starts_lying_down_gets_its_mounting_from_the_walk() {
+    let mut sc = clean(walk());
+    sc.path.insert(
+        0,
+        PathElement::Pause {
+            duration_s: 600.0,
+            posture: Posture::Lie,
+        },
+    );
+    let (report, truth) = run(&sc, &AnalysisConfig::default());
+    assert_eq!(report.method.mounting, "x,y,z", "{}", report.method.mounting_source);
+    assert!(
+        report.method.mounting_source.contains("re-decided"),
+        "{}",
+        report.method.mounting_source
+    );
+    let w = report
+        .input
+        .warnings
+        .iter()
+        .find(|w| w.kind == "mounting_changed")
+        .expect("a mounting_changed warning");
+    let t = w.t_s.expect("the warning says when");
+    assert!(t > 600.0 && t < 700.0, "changed at {t} s");
+    assert!(
+        counts_equal(&report, &truth),
+        "{:?}\nvs truth {:?}",
+        report.counts,
+        truth.counts
+    );
+    // Without the re-decision the lying posture's axis would stay: the same scenario with the
+    // mounting given as that axis counts nothing like the truth.
+    let wrong = AnalysisConfig {
+        mounting: "y,z,x".parse().unwrap(),
+        ..AnalysisConfig::default()
+    };
+    let (bad, _) = run(&sc, &wrong);
+    assert!(
+        !counts_equal(&bad, &truth),
+        "the wrong axis should miscount: {:?}",
+        bad.counts
+    );
 }

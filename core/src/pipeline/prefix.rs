@@ -11,58 +11,113 @@ pub const PREFIX_MAX_S: f64 = 300.0;
 pub const PREFIX_MOVING_S: f64 = 30.0;
 /// Accelerometer-norm standard deviation over a 1-s window that counts as movement, g.
 pub const MOVING_ACC_STD_G: f64 = 0.05;
+/// Movement needed before the moving windows alone decide the mounting, s.
+pub const MIN_MOVING_FOR_MOUNTING_S: f64 = 5.0;
 /// Length of data averaged for the initial orientation, s (ALGORITHM.md §3: the first second).
 pub const INIT_S: f64 = 1.0;
 
-/// Tracks 1-s windows of the prefix to tell when enough movement was seen.
+/// Mean gravity over 1-s windows in which the body moves (accelerometer-norm standard deviation
+/// above [`MOVING_ACC_STD_G`]), accumulated sample by sample without buffering.
+///
+/// Why "while moving": a sensor lying on a table, or a participant lying in bed, shows gravity
+/// along the wrong body axis; while walking the trunk is upright. The prefix uses it for the
+/// first decision, and the pipeline keeps it running when the prefix held too little movement
+/// (a recording that starts at night), to re-decide once enough movement has been seen.
+#[derive(Debug, Default, Clone)]
+pub struct MovingGravity {
+    win_first_t: Option<f64>,
+    win_n: f64,
+    win_norm_sum: f64,
+    win_norm_sq_sum: f64,
+    win_acc_sum: Vec3,
+    /// Movement seen so far, s.
+    pub moving_s: f64,
+    /// Sum of accelerometer vectors over moving windows (sensor frame, calibrated), g.
+    moving_acc_sum: Vec3,
+    moving_n: u64,
+}
+
+impl MovingGravity {
+    /// Adds one calibrated, sensor-frame sample; returns true when it closed a moving window.
+    #[inline]
+    pub fn push(&mut self, t_s: f64, acc_g: Vec3) -> bool {
+        let first = *self.win_first_t.get_or_insert(t_s);
+        let mut closed_moving = false;
+        if t_s - first >= 1.0 {
+            // The window is [first, t_s): this sample starts the next one (as a block of
+            // samples would be split), so windows tile the recording without overlap.
+            let n = self.win_n;
+            if n > 0.0 {
+                let mean = self.win_norm_sum / n;
+                let var = (self.win_norm_sq_sum / n - mean * mean).max(0.0);
+                if var.sqrt() > MOVING_ACC_STD_G {
+                    self.moving_s += t_s - first;
+                    for i in 0..3 {
+                        self.moving_acc_sum[i] += self.win_acc_sum[i];
+                    }
+                    self.moving_n += n as u64;
+                    closed_moving = true;
+                }
+            }
+            self.win_first_t = Some(t_s);
+            self.win_n = 0.0;
+            self.win_norm_sum = 0.0;
+            self.win_norm_sq_sum = 0.0;
+            self.win_acc_sum = [0.0; 3];
+        }
+        let a = norm(acc_g);
+        self.win_n += 1.0;
+        self.win_norm_sum += a;
+        self.win_norm_sq_sum += a * a;
+        for i in 0..3 {
+            self.win_acc_sum[i] += acc_g[i];
+        }
+        closed_moving
+    }
+
+    /// Mean accelerometer vector over the moving windows, or None before any.
+    pub fn mean(&self) -> Option<Vec3> {
+        (self.moving_n > 0).then(|| {
+            let n = self.moving_n as f64;
+            [
+                self.moving_acc_sum[0] / n,
+                self.moving_acc_sum[1] / n,
+                self.moving_acc_sum[2] / n,
+            ]
+        })
+    }
+}
+
+/// Buffers the prefix and tracks its movement to tell when it is complete.
 #[derive(Debug, Default)]
 pub struct PrefixCollector {
     pub samples: Vec<Sample>,
-    win_start: usize,
-    moving_s: f64,
-    /// Sum of accelerometer vectors over moving windows (sensor frame, calibrated).
-    moving_acc_sum: Vec3,
-    moving_n: u64,
+    pub moving: MovingGravity,
 }
 
 impl PrefixCollector {
     /// Adds a (calibrated, sensor-frame) sample; returns true when the prefix is complete.
     pub fn push(&mut self, s: Sample) -> bool {
         self.samples.push(s);
-        let first = self.samples[self.win_start].t_s;
-        if s.t_s - first >= 1.0 {
-            let w = &self.samples[self.win_start..];
-            let n = w.len() as f64;
-            let mean = w.iter().map(|s| norm(s.acc_g)).sum::<f64>() / n;
-            let var = w.iter().map(|s| (norm(s.acc_g) - mean).powi(2)).sum::<f64>() / n;
-            if var.sqrt() > MOVING_ACC_STD_G {
-                self.moving_s += s.t_s - first;
-                for s in w {
-                    for i in 0..3 {
-                        self.moving_acc_sum[i] += s.acc_g[i];
-                    }
-                }
-                self.moving_n += w.len() as u64;
-            }
-            self.win_start = self.samples.len();
-        }
+        self.moving.push(s.t_s, s.acc_g);
         let span = s.t_s - self.samples[0].t_s;
-        self.moving_s >= PREFIX_MOVING_S || span >= PREFIX_MAX_S
+        self.moving.moving_s >= PREFIX_MOVING_S || span >= PREFIX_MAX_S
     }
 
     /// Mean gravity direction for mounting detection: over moving windows when there are at
-    /// least 5 s of them (a sensor lying on a table before it is worn would mislead), else over
-    /// the whole prefix.
+    /// least [`MIN_MOVING_FOR_MOUNTING_S`] of them (a sensor lying on a table before it is worn
+    /// would mislead), else over the whole prefix.
     pub fn mean_gravity(&self) -> Vec3 {
-        if self.moving_s >= 5.0 && self.moving_n > 0 {
-            let n = self.moving_n as f64;
-            return [
-                self.moving_acc_sum[0] / n,
-                self.moving_acc_sum[1] / n,
-                self.moving_acc_sum[2] / n,
-            ];
+        match self.moving.mean() {
+            Some(m) if self.moving.moving_s >= MIN_MOVING_FOR_MOUNTING_S => m,
+            _ => mean_of(self.samples.iter().map(|s| s.acc_g)),
         }
-        mean_of(self.samples.iter().map(|s| s.acc_g))
+    }
+
+    /// True when the mounting decided from this prefix rests on less movement than a complete
+    /// prefix holds, so the pipeline should keep watching and re-decide later.
+    pub fn mounting_is_provisional(&self) -> bool {
+        self.moving.moving_s < PREFIX_MOVING_S
     }
 
     /// Mean gyroscope offset over the prefix's rest periods.

@@ -1,6 +1,6 @@
 //! The streaming loop behind [`super::analyze`].
 
-use super::prefix::{INIT_S, PrefixCollector, mean_of};
+use super::prefix::{INIT_S, MIN_MOVING_FOR_MOUNTING_S, MovingGravity, PREFIX_MOVING_S, PrefixCollector, mean_of};
 use super::rest::GyroOffset;
 use super::{AnalysisConfig, AnalysisError, GyroBiasMode, Observer};
 use crate::ambulation::{Ambulation, AmbulationMode, AmbulationSummary, GatedSample};
@@ -112,6 +112,9 @@ pub(super) fn run<S: SampleSource + ?Sized>(
         GyroBiasMode::Off => None,
     };
     let mut proc = Processor::new(config, method, beta, mounting, bias_mode, initial_offset)?;
+    if matches!(config.mounting, MountingSpec::Auto) && prefix.mounting_is_provisional() {
+        proc.mounting_watch = Some(prefix.moving.clone());
+    }
     let t_first = prefix.samples[0].t_s;
     let init: Vec<Sample> = prefix
         .samples
@@ -201,6 +204,23 @@ struct Processor {
     heading_period_s: f64,
     /// Walking detection and the delay line in front of the counters (ambulation on).
     ambulation: Option<Ambulation>,
+    /// Automatic mounting decided on too little movement (the prefix was mostly still, e.g. a
+    /// recording that starts at night): the moving-gravity sums keep running, and the mounting
+    /// is decided again at every moving window from [`MIN_MOVING_FOR_MOUNTING_S`] of movement
+    /// (so the first turns of the first walk still count) until [`PREFIX_MOVING_S`].
+    mounting_watch: Option<MovingGravity>,
+    /// When and from what the watch changed the mounting (for the report and a warning).
+    mounting_changes: Vec<MountingChange>,
+    /// The filter restarts at the next sample (after a mounting change).
+    reinitialise: bool,
+}
+
+/// A mounting re-decided during the stream.
+#[derive(Debug, Clone)]
+struct MountingChange {
+    t_s: f64,
+    from: String,
+    to: String,
 }
 
 impl Processor {
@@ -252,6 +272,9 @@ impl Processor {
                 deg: Vec::new(),
             },
             heading_period_s: 1.0 / rate,
+            mounting_watch: None,
+            mounting_changes: Vec::new(),
+            reinitialise: false,
         })
     }
 
@@ -292,6 +315,12 @@ impl Processor {
     /// One sample with the run-time offset removed from `gyr` (sensor frame, °/s).
     #[inline]
     fn process_corrected(&mut self, s: &Sample, gyr: crate::sample::Vec3, observer: &mut dyn Observer) {
+        if let Some(w) = &mut self.mounting_watch
+            && w.push(s.t_s, s.acc_g)
+            && w.moving_s >= MIN_MOVING_FOR_MOUNTING_S
+        {
+            self.redecide_mounting(s.t_s);
+        }
         let body = Sample {
             t_s: s.t_s,
             acc_g: self.mounting.to_body(s.acc_g),
@@ -306,7 +335,13 @@ impl Processor {
             }
             Some(prev) => {
                 let dt = s.t_s - prev;
-                if dt > self.max_gap_s {
+                if self.reinitialise {
+                    // The mounting changed: the orientation so far is about the wrong axis.
+                    self.reinitialise = false;
+                    self.filter.initialise(body.acc_g, body.mag_ut);
+                    self.heading.break_continuity();
+                    self.counters.reset();
+                } else if dt > self.max_gap_s {
                     // Nothing is integrated across a gap: restart the filter from this sample's
                     // gravity (and field), keep the heading's value, reset turns in progress.
                     self.gaps.push(Gap {
@@ -355,6 +390,32 @@ impl Processor {
         }
     }
 
+    /// Decides the mounting again from the movement seen so far (sensor frame) and, when it
+    /// differs, switches to it: the filter restarts at the next sample and turns in progress
+    /// are dropped, as at a gap. Ends the watch after [`PREFIX_MOVING_S`] of movement.
+    #[cold]
+    fn redecide_mounting(&mut self, t_s: f64) {
+        let Some(w) = &self.mounting_watch else {
+            return;
+        };
+        let Some(mean) = w.mean() else {
+            return;
+        };
+        if w.moving_s >= PREFIX_MOVING_S {
+            self.mounting_watch = None;
+        }
+        let new = detect_vertical(mean);
+        if new != self.mounting {
+            self.mounting_changes.push(MountingChange {
+                t_s,
+                from: self.mounting.describe(),
+                to: new.describe(),
+            });
+            self.mounting = new;
+            self.reinitialise = true;
+        }
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn finish(
         mut self,
@@ -363,10 +424,28 @@ impl Processor {
         method: crate::orientation::Method,
         method_reason: String,
         beta: f64,
-        mounting_source: String,
-        warnings: Vec<crate::error::Warning>,
+        mut mounting_source: String,
+        mut warnings: Vec<crate::error::Warning>,
         calibrated: bool,
     ) -> AnalysisReport {
+        for c in &self.mounting_changes {
+            let t_rel = c.t_s - self.first_t;
+            warnings.push(crate::error::Warning {
+                kind: "mounting_changed".into(),
+                message: format!(
+                    "the first minutes were too still to see the vertical axis while moving: it was taken from a still posture ({}) and changed to {} at {t_rel:.0} s, once the recording moved. Turns before that time are about the wrong axis; give --mounting to avoid this",
+                    c.from, c.to
+                ),
+                t_s: Some(t_rel),
+            });
+        }
+        if let Some(c) = self.mounting_changes.last() {
+            mounting_source = format!(
+                "{mounting_source}; re-decided while moving at {:.0} s (the first minutes were too still: {} before)",
+                c.t_s - self.first_t,
+                self.mounting_changes[0].from
+            );
+        }
         let last_t = self.prev_t.unwrap_or(self.first_t);
         self.segments.push(Segment {
             start_s: self.segment_start,

@@ -141,3 +141,29 @@ fn a_bad_scenario_names_the_field_and_writes_nothing() {
     assert!(!o.status.success());
     assert!(!out.exists());
 }
+
+/// `--calibration-session-out` writes a session that `rotometer calibrate` turns into a
+/// passing profile for the named device.
+#[test]
+fn writes_a_calibration_session_that_calibrates() {
+    let d = workdir("session");
+    let (csv, session, prof) = (d.join("walk.csv"), d.join("session.csv"), d.join("profile.json"));
+    let o = rotometer(&[
+        "--out",
+        csv.to_str().unwrap(),
+        "--calibration-session-out",
+        session.to_str().unwrap(),
+        "--session-device-id",
+        "BELT-9",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(env!("CARGO_BIN_EXE_rotometer"))
+        .args(["calibrate", session.to_str().unwrap(), "-o", prof.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let p = CalibrationProfile::from_json(&std::fs::read_to_string(&prof).unwrap()).unwrap();
+    assert_eq!(p.device_id.as_deref(), Some("BELT-9"));
+    assert_eq!(p.session_passed(), Some(true));
+    assert!(!d.join("session.csv.partial").exists());
+}

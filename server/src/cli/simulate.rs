@@ -58,6 +58,16 @@ pub struct Args {
     /// (for `rotometer analyze --calibration`).
     #[arg(long)]
     pub calibration_out: Option<PathBuf>,
+    /// Also write a simulated calibration session (canonical CSV, 100 Hz: the six faces and the
+    /// turns of docs/calibration.md, with the simulator's default device errors and this
+    /// seed), for `rotometer calibrate` or a session upload to the server.
+    #[arg(long)]
+    pub calibration_session_out: Option<PathBuf>,
+    /// Device id written in the calibration session's header (default: the recording's,
+    /// `sim-<scenario>-<seed>`); the server refuses a session of another device than the one it
+    /// is uploaded for.
+    #[arg(long, requires = "calibration_session_out")]
+    pub session_device_id: Option<String>,
     /// Print the scenario (after overrides) as JSON and exit.
     #[arg(long)]
     pub print_scenario: bool,
@@ -123,6 +133,34 @@ fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
     commit(&tmp, path)
 }
 
+/// Writes a simulated calibration session of device `device_id` through a temporary file.
+fn write_session(path: &Path, seed: u64, device_id: String) -> anyhow::Result<()> {
+    use rotometer_core::calibration::sim_session::{SessionConfig, simulate_session};
+    use rotometer_core::formats::canonical_writer::CanonicalCsvWriter;
+    let sim = simulate_session(&SessionConfig {
+        seed,
+        ..SessionConfig::default()
+    });
+    let mut meta = sim.meta.clone();
+    meta.device_id = Some(device_id);
+    let tmp = partial(path);
+    let result = (|| -> anyhow::Result<()> {
+        let file = std::io::BufWriter::new(
+            std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?,
+        );
+        let mut w = CanonicalCsvWriter::new(file, &meta, true)?;
+        w.write(&sim.samples)?;
+        let mut file = w.finish()?;
+        file.flush()?;
+        Ok(())
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e.context(format!("writing {}", path.display())));
+    }
+    commit(&tmp, path)
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
     let sc = args.scenario()?;
     if args.print_scenario {
@@ -176,6 +214,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         write_text(p, &serde_json::to_string_pretty(&profile)?)?;
     }
 
+    if let Some(p) = &args.calibration_session_out {
+        let id = args
+            .session_device_id
+            .clone()
+            .unwrap_or_else(|| format!("sim-{}-{}", sc.name, sc.seed));
+        write_session(p, sc.seed, id)?;
+    }
+
     let mut err = std::io::stderr().lock();
     writeln!(
         err,
@@ -205,6 +251,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     if let Some(p) = &args.calibration_out {
         writeln!(err, "wrote {} (estimated calibration profile)", p.display())?;
+    }
+    if let Some(p) = &args.calibration_session_out {
+        writeln!(err, "wrote {} (simulated calibration session)", p.display())?;
     }
     Ok(())
 }

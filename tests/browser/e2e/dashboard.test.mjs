@@ -8,7 +8,9 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { SCREENSHOTS, apiClient, contrastRatio, launchBrowser, recordingFiles, screenshot, startServer } from './harness.mjs';
+import zlib from 'node:zlib';
+import { execFileSync } from 'node:child_process';
+import { BIN, SHARED, SCREENSHOTS, apiClient, contrastRatio, launchBrowser, recordingFiles, screenshot, startServer } from './harness.mjs';
 import { fmtLI, fmtP, fmtInt } from '../../../web-static/js/format.js';
 
 const LEVELS = ['90', '180', '270', '360'];
@@ -371,6 +373,63 @@ describe('dashboard', () => {
       document.getElementById('long-chart').remove();
     });
     t.diagnostic(`24-h series (${r.n} points): first draw ${r.firstMs.toFixed(0)} ms, zoom to 1 h ${r.zoomMs.toFixed(0)} ms in headless Chromium (not asserted)`);
+  });
+
+  test('upload: a gzip-compressed CSV and an Axivity CWA file are read and analysed', async () => {
+    // A participant of its own (no cohort), so the cohort and participant views above keep
+    // their numbers.
+    const p6 = await api.post(`/api/v1/studies/${seed.study.id}/participants`, { code: 'P06', handedness: 'left' });
+    const gz = path.join(tmp, 'walk-seed6.csv.gz');
+    const plain = path.join(tmp, 'walk-seed6.csv');
+    execFileSync(BIN, ['simulate', '--preset', 'walk', '--seed', '6', '--out', plain], { stdio: 'ignore' });
+    fs.writeFileSync(gz, zlib.gzipSync(fs.readFileSync(plain)));
+    // A real AX6 recording from the shared data, read in place.
+    const cwa = path.join(SHARED, 'axivity', 'HA_001_Test11_Trial1.ax6.cwa');
+    assert.ok(fs.existsSync(cwa), `shared recording ${cwa}`);
+    await page.goto(`${server.url}/#/s/${seed.study.id}/upload`);
+    await page.waitForSelector(`#upload-participant option[value="${p6.id}"]`, { state: 'attached' });
+    await page.selectOption('#upload-participant', p6.id);
+    await page.selectOption('#upload-device', seed.device.id);
+    await page.setInputFiles('#upload-files', [gz, cwa]);
+    for (const f of [gz, cwa]) {
+      const sel = `#upload-list tr[data-file="${path.basename(f)}"]`;
+      await page.waitForSelector(`${sel}[data-state]`, { timeout: 60000 });
+      assert.equal(await page.locator(sel).getAttribute('data-state'), 'succeeded', `${path.basename(f)}: ${await page.locator(sel).innerText()}`);
+    }
+    // The server stored both with their formats, and the CWA's samples are the AX6's.
+    const recs = await api.get(`/api/v1/studies/${seed.study.id}/recordings?participant=${p6.id}`);
+    const items = recs.items || recs;
+    assert.equal(items.length, 2);
+    const byName = Object.fromEntries(items.map((r) => [r.file_name, r]));
+    assert.match(JSON.stringify(byName['walk-seed6.csv.gz']), /gzip|gz/);
+    assert.match(JSON.stringify(byName['HA_001_Test11_Trial1.ax6.cwa']), /cwa/i);
+    // The compressed upload counts exactly what the same bytes uncompressed count offline.
+    const offline = JSON.parse(execFileSync(BIN, ['analyze', '--json', plain], { encoding: 'utf8' }));
+    const result = await api.get(`/api/v1/recordings/${byName['walk-seed6.csv.gz'].id}/result`);
+    for (const level of LEVELS) {
+      assert.equal(result.counts[level].left, offline.counts[level].left, `${level}° left`);
+      assert.equal(result.counts[level].right, offline.counts[level].right, `${level}° right`);
+    }
+    await screenshot(page, '03b-upload-gz-cwa');
+  });
+
+  test('devices and calibrations: a calibration session upload runs a job that adds a profile version', async () => {
+    const session = path.join(tmp, 'session-BELT-001.csv');
+    execFileSync(BIN, ['simulate', '--out', path.join(tmp, 'unused.csv'), '--calibration-session-out', session, '--session-device-id', 'BELT-001'], { stdio: 'ignore' });
+    await page.goto(`${server.url}/#/s/${seed.study.id}/devices?device=${seed.device.id}`);
+    await page.waitForSelector('#calibration-file');
+    await page.fill('#calibration-valid-from', '2026-02-01');
+    await page.setInputFiles('#calibration-file', session);
+    await page.click('#calibration-submit');
+    await page.locator('#calibration-message .notice-ok', { hasText: 'Calibration computed' }).waitFor({ timeout: 60000 });
+    await page.waitForSelector('#profiles-table');
+    await page.waitForFunction(() => document.querySelectorAll('#profiles-table tbody tr').length === 2);
+    assert.match(await page.locator('#profiles-table').innerText(), /v2/);
+    const list = await api.get(`/api/v1/devices/${seed.device.id}/calibrations`);
+    assert.equal(list.items.length, 2);
+    const v2 = list.items.find((p) => p.version === 2);
+    assert.equal(v2.source, 'session');
+    await screenshot(page, '08b-devices-session');
   });
 
   test('no script error on any page, and no failed request but the provoked ones', () => {

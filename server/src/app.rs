@@ -3,7 +3,7 @@
 use crate::config::ServerConfig;
 use crate::handlers::{
     calibrations, cohorts, devices, exports, health, jobs, participants, recordings, results, studies, summaries,
-    tokens,
+    tokens, validations,
 };
 use crate::jobs::JobQueue;
 use crate::storage::{BlobStore, LocalStore};
@@ -141,6 +141,19 @@ pub fn router(state: AppState) -> Router {
         .route("/api/v1/recordings/{recording}/results", get(results::list))
         .route("/api/v1/recordings/{recording}/heading", get(results::heading))
         .route("/api/v1/jobs/{job}", get(jobs::get))
+        .route(
+            "/api/v1/studies/{study}/reference-paths",
+            get(validations::list_paths).post(validations::create_path),
+        )
+        .route(
+            "/api/v1/studies/{study}/reference-paths/{reference_path}",
+            get(validations::get_path),
+        )
+        .route(
+            "/api/v1/studies/{study}/validations",
+            get(validations::list).post(validations::create),
+        )
+        .route("/api/v1/validations/{validation}", get(validations::get))
         .route(
             "/api/v1/studies/{study}/participants/{participant}/summary",
             get(summaries::participant),

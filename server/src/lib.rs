@@ -6,8 +6,8 @@
 //!
 //! Layout: [`app`] (state, router, start-up, shutdown), [`config`], [`error`] (one error enum →
 //! problem+json), [`auth`] (tokens, roles), [`db`] (all SQL), [`storage`] (file store behind a
-//! trait), [`upload`] (streamed bodies), [`jobs`] (the queue's workers), [`analysis`] (the bridge
-//! to `rotometer-core`), [`handlers`] (one file per resource), [`openapi`].
+//! trait), [`upload`] (streamed bodies), [`jobs`] (the queue's workers), [`analysis`] and [`validation`]
+//! (the bridges to `rotometer-core`), [`handlers`] (one file per resource), [`openapi`].
 
 pub mod analysis;
 pub mod app;
@@ -22,3 +22,4 @@ pub mod openapi;
 pub mod storage;
 pub mod timeutil;
 pub mod upload;
+pub mod validation;

@@ -8,7 +8,7 @@ use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
 
 #[derive(OpenApi)]
 #[openapi(
-    info(title = "rotometer study server", description = "Studies, devices, calibrations, recordings, durable analysis jobs and laterality summaries. Errors are application/problem+json."),
+    info(title = "rotometer study server", description = "Studies, devices, calibrations, recordings, durable analysis jobs, laterality summaries and validations on a known path. Errors are application/problem+json."),
     modifiers(&BearerAuth),
     security(("bearer" = [])),
     paths(
@@ -25,6 +25,8 @@ use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
         jobs::get, jobs::list,
         summaries::participant, summaries::cohort, summaries::compare,
         exports::turns, exports::summary,
+        validations::create_path, validations::list_paths, validations::get_path,
+        validations::create, validations::list, validations::get,
     ),
     components(schemas(crate::error::Problem))
 )]

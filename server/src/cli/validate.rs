@@ -7,11 +7,10 @@ use rotometer_core::calibration::CalibrationProfile;
 use rotometer_core::counter::CounterParams;
 use rotometer_core::mounting::MountingSpec;
 use rotometer_core::orientation::Method;
-use rotometer_core::pipeline::AnalysisConfig;
 use rotometer_core::validation::{
-    self, AlignParams, ClassifyParams, DecimatedHeading, MethodRun, RecordingValidation, ReferencePath,
-    ValidationParams, ValidationReport, analyze_with_heading, campaign,
+    self, AlignParams, ClassifyParams, RecordingValidation, ReferencePath, ValidationParams, ValidationReport, campaign,
 };
+use rotometer_server::validation::{ValidationInput, ValidationOptions, validate_recordings};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -111,14 +110,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Validates the recordings named in `args` against its reference path.
+/// Validates the recordings named in `args` against its reference path (the code the server's
+/// `validate` job runs too: [`rotometer_server::validation::validate_recordings`]).
 pub fn validate_files(args: &Args) -> anyhow::Result<ValidationReport> {
-    let params = args.params();
     let path_file = args.path.as_ref().context("--path is required")?;
     let name = path_file.display().to_string();
     let text = std::fs::read_to_string(path_file).with_context(|| format!("cannot read {name}"))?;
     let reference = ReferencePath::from_json(&text, &name)?;
-    let profile = reference.profile(params.align.rate_hz, &params.counter);
     let calibration = match &args.calibration {
         Some(p) => {
             let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
@@ -126,76 +124,22 @@ pub fn validate_files(args: &Args) -> anyhow::Result<ValidationReport> {
         }
         None => None,
     };
-    let base = AnalysisConfig {
-        calibration,
-        mounting: args.mounting.clone(),
-        counter: params.counter.clone(),
-        ..AnalysisConfig::default()
+    let inputs: Vec<ValidationInput<'_>> = args
+        .recordings
+        .iter()
+        .map(|r| ValidationInput {
+            source: r.display().to_string(),
+            open: Box::new(move || open_recording_mapped(r, args.mapping.as_deref())),
+            calibration: calibration.clone(),
+            mounting: args.mounting.clone(),
+        })
+        .collect();
+    let options = ValidationOptions {
+        methods: args.method.clone(),
+        align_method: args.align_method,
+        params: args.params(),
     };
-
-    // Which methods: given, or what every recording supports.
-    let mut has_mag = Vec::new();
-    for r in &args.recordings {
-        let src = open_recording_mapped(r, args.mapping.as_deref())?;
-        has_mag.push(src.meta().has_magnetometer);
-    }
-    let methods: Vec<Method> = if args.method.is_empty() {
-        if has_mag.iter().all(|&m| m) {
-            vec![Method::Marg, Method::Imu, Method::Mag, Method::Raw]
-        } else {
-            vec![Method::Imu, Method::Raw]
-        }
-    } else {
-        args.method.clone()
-    };
-
-    let mut recordings: Vec<RecordingValidation> = Vec::new();
-    for (r, &mag) in args.recordings.iter().zip(&has_mag) {
-        let (align_method, _) = match args.align_method {
-            Some(m) => (m, String::new()),
-            None => base.resolve_method(mag),
-        };
-        let mut runs = Vec::new();
-        let mut heading: Option<DecimatedHeading> = None;
-        let mut duration_s = 0.0;
-        let mut todo = methods.clone();
-        if !todo.contains(&align_method) {
-            todo.push(align_method);
-        }
-        for m in todo {
-            let mut src = open_recording_mapped(r, args.mapping.as_deref())?;
-            let config = AnalysisConfig {
-                method: Some(m),
-                ..base.clone()
-            };
-            let (rep, h) = analyze_with_heading(&mut src, &config, params.align.rate_hz)
-                .with_context(|| format!("{}: method {m}", r.display()))?;
-            duration_s = rep.input.duration_s;
-            if m == align_method {
-                heading = Some(h);
-            }
-            if methods.contains(&m) {
-                runs.push(MethodRun {
-                    method: m.name().to_string(),
-                    events: rep.turns,
-                });
-            }
-        }
-        let heading = heading.context("alignment heading missing")?;
-        let v = validation::validate_recording(
-            &r.display().to_string(),
-            duration_s,
-            &profile,
-            align_method.name(),
-            &heading,
-            &runs,
-            &params,
-        )
-        .with_context(|| format!("{}: aligning to {name}", r.display()))?;
-        recordings.push(v);
-    }
-    let names: Vec<String> = methods.iter().map(|m| m.name().to_string()).collect();
-    Ok(validation::report(&reference, &profile, &params, recordings, &names))
+    validate_recordings(&reference, &name, &inputs, &options, &mut |_| {})
 }
 
 /// The human-readable report: reference counts, one line per recording and method, the table.

@@ -13,11 +13,12 @@ use sqlx::SqliteExecutor;
 /// Job kinds.
 pub const KIND_ANALYZE: &str = "analyze";
 pub const KIND_CALIBRATE: &str = "calibrate";
+pub const KIND_VALIDATE: &str = "validate";
 
 #[derive(Debug, Clone, Serialize, sqlx::FromRow, utoipa::ToSchema)]
 pub struct Job {
     pub id: String,
-    /// `analyze` or `calibrate`.
+    /// `analyze`, `calibrate` or `validate`.
     pub kind: String,
     pub study_id: String,
     pub recording_id: Option<String>,

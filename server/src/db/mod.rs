@@ -16,10 +16,12 @@ pub mod devices;
 pub mod jobs;
 pub mod participants;
 pub mod recordings;
+pub mod reference_paths;
 pub mod results;
 pub mod studies;
 pub mod summaries;
 pub mod tokens;
+pub mod validations;
 
 use anyhow::Context;
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};

@@ -15,6 +15,16 @@ pub struct JobView {
     #[serde(flatten)]
     pub job: Job,
     pub result: Option<JobResult>,
+    /// For a `validate` job: the validation it computes (absent for other kinds).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub validation: Option<ValidationLink>,
+}
+
+/// Where a `validate` job's validation (and, once it succeeded, its report) is.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct ValidationLink {
+    pub id: String,
+    pub url: String,
 }
 
 /// What a finished job produced.
@@ -63,7 +73,21 @@ pub async fn get(State(st): State<AppState>, auth: Auth, Path(id): Path<String>)
         },
         _ => None,
     };
-    Ok(Json(JobView { job, result }))
+    let validation = if job.kind == db::jobs::KIND_VALIDATE {
+        db::validations::get_by_job(&st.pool, &job.id)
+            .await?
+            .map(|v| ValidationLink {
+                url: format!("/api/v1/validations/{}", v.id),
+                id: v.id,
+            })
+    } else {
+        None
+    };
+    Ok(Json(JobView {
+        job,
+        result,
+        validation,
+    }))
 }
 
 #[derive(Debug, Deserialize, utoipa::IntoParams)]

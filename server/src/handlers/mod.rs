@@ -13,6 +13,7 @@ pub mod results;
 pub mod studies;
 pub mod summaries;
 pub mod tokens;
+pub mod validations;
 
 use crate::app::AppState;
 use crate::auth::{Auth, Role};

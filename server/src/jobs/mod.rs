@@ -9,6 +9,7 @@
 
 pub mod analyze;
 pub mod calibrate;
+pub mod validate;
 
 use crate::analysis::Progress;
 use crate::app::AppState;
@@ -200,6 +201,7 @@ async fn execute(state: &AppState, owner: &str, job: &Job, progress: Progress) -
     match job.kind.as_str() {
         db::jobs::KIND_ANALYZE => analyze::execute(state, owner, job, progress).await,
         db::jobs::KIND_CALIBRATE => calibrate::execute(state, owner, job, progress).await,
+        db::jobs::KIND_VALIDATE => validate::execute(state, owner, job, progress).await,
         other => Err(JobError::Permanent(format!("unknown job kind '{other}'"))),
     }
 }

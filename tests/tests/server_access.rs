@@ -7,7 +7,8 @@ use serde_json::json;
 use std::time::Duration;
 
 /// Every route that takes an object of a study, with `{study}`, `{cohort}`, `{participant}`,
-/// `{device}`, `{recording}`, `{job}`, `{calibration}` placeholders, and the minimum role.
+/// `{device}`, `{recording}`, `{job}`, `{calibration}`, `{reference_path}`, `{validation}`
+/// placeholders, and the minimum role.
 const ROUTES: &[(&str, &str, &str)] = &[
     ("GET", "/api/v1/studies/{study}", "viewer"),
     ("PATCH", "/api/v1/studies/{study}", "admin"),
@@ -64,6 +65,16 @@ const ROUTES: &[(&str, &str, &str)] = &[
     ("GET", "/api/v1/studies/{study}/compare?a={cohort}&b={cohort}", "viewer"),
     ("GET", "/api/v1/studies/{study}/export/turns.csv", "viewer"),
     ("GET", "/api/v1/studies/{study}/export/summary.csv", "viewer"),
+    ("GET", "/api/v1/studies/{study}/reference-paths", "viewer"),
+    ("POST", "/api/v1/studies/{study}/reference-paths", "uploader"),
+    (
+        "GET",
+        "/api/v1/studies/{study}/reference-paths/{reference_path}",
+        "viewer",
+    ),
+    ("GET", "/api/v1/studies/{study}/validations", "viewer"),
+    ("POST", "/api/v1/studies/{study}/validations", "uploader"),
+    ("GET", "/api/v1/validations/{validation}", "viewer"),
 ];
 
 #[derive(Debug, Clone)]
@@ -72,6 +83,8 @@ struct Objects {
     recording: String,
     job: String,
     calibration: String,
+    reference_path: String,
+    validation: String,
 }
 
 impl Objects {
@@ -83,6 +96,8 @@ impl Objects {
             .replace("{recording}", &self.recording)
             .replace("{job}", &self.job)
             .replace("{calibration}", &self.calibration)
+            .replace("{reference_path}", &self.reference_path)
+            .replace("{validation}", &self.validation)
     }
 }
 
@@ -105,8 +120,24 @@ async fn make_study(c: &Client, name: &str) -> Objects {
     assert_eq!(up.status, 201, "{}", up.text);
     let job = up.json["job"]["id"].as_str().unwrap().to_string();
     c.wait_job(&job, Duration::from_secs(60)).await;
+    let recording = up.json["recording"]["id"].as_str().unwrap().to_string();
+    let path = c
+        .create(
+            &format!("/api/v1/studies/{}/reference-paths", fx.study),
+            json!({"name": "stand", "elements": [{"kind": "leg", "duration_s": 20}]}),
+        )
+        .await;
+    let reference_path = path["id"].as_str().unwrap().to_string();
+    let validation = c
+        .create(
+            &format!("/api/v1/studies/{}/validations", fx.study),
+            json!({"reference_path_id": reference_path, "recordings": [recording]}),
+        )
+        .await;
     Objects {
-        recording: up.json["recording"]["id"].as_str().unwrap().to_string(),
+        reference_path,
+        validation: validation["validation"]["id"].as_str().unwrap().to_string(),
+        recording,
         job,
         calibration: cal["profile"]["id"].as_str().unwrap().to_string(),
         fx,

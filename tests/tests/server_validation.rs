@@ -385,6 +385,17 @@ async fn stored_validation_equals_offline_validate_and_bad_input_is_refused() {
         .problem(404);
     outsider.get(&paths_url).await.problem(404);
 
+    // The OpenAPI document lists the routes.
+    let doc = c.with_token("").get("/api/openapi.json").await;
+    for p in [
+        "/api/v1/studies/{study}/reference-paths",
+        "/api/v1/studies/{study}/reference-paths/{reference_path}",
+        "/api/v1/studies/{study}/validations",
+        "/api/v1/validations/{validation}",
+    ] {
+        assert!(doc.json["paths"].get(p).is_some(), "OpenAPI lacks {p}");
+    }
+
     // Audit entries for the writes.
     let audit = c.get(&format!("/api/v1/studies/{}/audit", fx.study)).await;
     let actions: Vec<&str> = audit.json["items"]

@@ -23,6 +23,9 @@ pub mod summaries;
 pub mod tokens;
 pub mod validations;
 
+#[cfg(test)]
+mod migration_tests;
+
 use anyhow::Context;
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
 use std::str::FromStr;

@@ -1,0 +1,87 @@
+//! The validation migration on a database that already holds data: `jobs` is rebuilt for the
+//! new kind without cascading into `results`, and foreign keys work (and are on) afterwards.
+
+use sqlx::sqlite::{SqliteConnectOptions, SqlitePoolOptions};
+use std::str::FromStr;
+
+const INIT: &str = include_str!("../../../migrations/20260101000001_init.sql");
+const VALIDATION: &str = include_str!("../../../migrations/20260301000001_validation.sql");
+
+async fn count(pool: &sqlx::SqlitePool, table: &'static str) -> i64 {
+    let sql = match table {
+        "jobs" => "SELECT COUNT(*) FROM jobs",
+        "results" => "SELECT COUNT(*) FROM results",
+        other => panic!("no count query for {other}"),
+    };
+    sqlx::query_scalar(sql).fetch_one(pool).await.unwrap()
+}
+
+#[tokio::test]
+async fn rebuilding_jobs_keeps_results_and_foreign_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let url = format!("sqlite://{}", dir.path().join("t.db").display());
+    let opts = SqliteConnectOptions::from_str(&url)
+        .unwrap()
+        .create_if_missing(true)
+        .foreign_keys(true);
+    // One connection, as the migration runs on one.
+    let pool = SqlitePoolOptions::new()
+        .max_connections(1)
+        .connect_with(opts)
+        .await
+        .unwrap();
+    sqlx::raw_sql(INIT).execute(&pool).await.unwrap();
+    sqlx::raw_sql(
+        "INSERT INTO studies VALUES ('st', 's', NULL, 't');
+         INSERT INTO participants (id, study_id, code, created_at) VALUES ('pa', 'st', 'P1', 't');
+         INSERT INTO recordings (id, study_id, participant_id, sha256, size_bytes, storage_key, uploaded_at)
+             VALUES ('re', 'st', 'pa', 'h', 1, 'k', 't');
+         INSERT INTO jobs (id, kind, study_id, recording_id, state, max_attempts, run_after_ms, params_json,
+             algorithm_version, created_at) VALUES ('jo', 'analyze', 'st', 're', 'succeeded', 5, 0, '{}', 'v', 't');
+         INSERT INTO results (id, job_id, recording_id, study_id, participant_id, algorithm_version, method,
+             params_json, report_json, heading_key, samples, duration_s, walking_s, created_at)
+             VALUES ('rs', 'jo', 're', 'st', 'pa', 'v', 'imu', '{}', '{}', 'k', 1, 1, 1, 't');",
+    )
+    .execute(&pool)
+    .await
+    .unwrap();
+    // The old schema refuses the new kind.
+    let refused = sqlx::query(
+        "INSERT INTO jobs (id, kind, study_id, state, max_attempts, run_after_ms, params_json, \
+         algorithm_version, created_at) VALUES ('j0', 'validate', 'st', 'queued', 5, 0, '{}', 'v', 't')",
+    )
+    .execute(&pool)
+    .await;
+    assert!(refused.is_err());
+
+    assert!(
+        VALIDATION.starts_with("-- no-transaction"),
+        "sqlx must not wrap the file"
+    );
+    sqlx::raw_sql(VALIDATION).execute(&pool).await.unwrap();
+
+    assert_eq!(count(&pool, "jobs").await, 1);
+    assert_eq!(count(&pool, "results").await, 1, "no result was cascaded away");
+    let fk: i64 = sqlx::query_scalar("PRAGMA foreign_keys")
+        .fetch_one(&pool)
+        .await
+        .unwrap();
+    assert_eq!(fk, 1, "foreign keys are on again");
+    let problems = sqlx::query("PRAGMA foreign_key_check").fetch_all(&pool).await.unwrap();
+    assert!(problems.is_empty());
+    sqlx::query(
+        "INSERT INTO jobs (id, kind, study_id, state, max_attempts, run_after_ms, params_json, \
+         algorithm_version, created_at) VALUES ('j2', 'validate', 'st', 'queued', 5, 0, '{}', 'v', 't')",
+    )
+    .execute(&pool)
+    .await
+    .unwrap();
+    // `results.job_id` still refers to the (rebuilt) jobs table: deleting the job cascades to
+    // its result.
+    sqlx::query("DELETE FROM jobs WHERE id = 'jo'")
+        .execute(&pool)
+        .await
+        .unwrap();
+    assert_eq!(count(&pool, "jobs").await, 1, "only the validate job is left");
+    assert_eq!(count(&pool, "results").await, 0);
+}

@@ -341,6 +341,15 @@ async fn stored_validation_equals_offline_validate_and_bad_input_is_refused() {
             serde_json::json!({"reference_path_id": rp_id, "recordings": [rec_ids[0]], "speed": 1}),
             "speed",
         ),
+        (
+            serde_json::json!({"reference_path_id": rp_id, "recordings": [rec_ids[0]], "methods": ["imu", "imu"]}),
+            "methods",
+        ),
+        (
+            serde_json::json!({"reference_path_id": rp_id, "recordings": [rec_ids[0], rec_ids[0]]}),
+            "recordings",
+        ),
+        (serde_json::json!({"recordings": [rec_ids[0]]}), "reference_path_id"),
     ] {
         let r = c.post(&vals_url, body).await;
         assert!(r.problem(400).contains(field), "{field}: {}", r.text);

@@ -287,6 +287,11 @@ pub async fn create(
             "field 'methods' must name at least one method (or be left out for the default)",
         ));
     }
+    for (i, m) in params.methods.iter().enumerate() {
+        if params.methods[..i].contains(m) {
+            return Err(ApiError::bad_request(format!("field 'methods' names '{m}' twice")));
+        }
+    }
     let path = db::reference_paths::get(&st.pool, &study, path_id)
         .await?
         .ok_or_else(|| ApiError::not_found(format_args!("reference path '{path_id}'")))?;

@@ -26,11 +26,26 @@ fn reduced_campaign_reproduces_the_papers_findings() {
         // MAG and RAW clearly worse than MARG and IMU.
         assert!(mag > marg.max(imu) + 5.0, "{l}°: MAG {mag} vs MARG {marg} / IMU {imu}");
         assert!(raw > marg.max(imu) + 5.0, "{l}°: RAW {raw} vs MARG {marg} / IMU {imu}");
-        // MARG and IMU are about as good as the true heading itself: what remains are door
-        // rotations and cut corners the map-based reference does not know.
+        // MARG and IMU are about as good as the true heading itself.
         let truth = total(TRUTH, l);
-        assert!((marg - truth).abs() <= 5.0, "{l}°: MARG {marg} vs truth {truth}");
-        assert!((imu - truth).abs() <= 7.0, "{l}°: IMU {imu} vs truth {truth}");
+        assert!((marg - truth).abs() <= 3.0, "{l}°: MARG {marg} vs truth {truth}");
+        assert!((imu - truth).abs() <= 3.0, "{l}°: IMU {imu} vs truth {truth}");
+    }
+    // The aim: below the paper's MARG and IMU columns at every level (with the
+    // turn-rate alignment; aligning heading values put 180° and 270° above the paper's).
+    for c in r
+        .comparison
+        .iter()
+        .filter(|c| matches!(c.method.name(), "marg" | "imu"))
+    {
+        let p = c.product_mean_pct.unwrap();
+        assert!(
+            p < c.paper_pct,
+            "{}° {}: {p:.2} % vs the paper's {:.2} %",
+            c.level_deg,
+            c.method.name(),
+            c.paper_pct
+        );
     }
     let a = r.agreement.as_ref().unwrap();
     assert_eq!(a.sensors, 3);

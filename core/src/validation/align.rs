@@ -2,10 +2,18 @@
 //!
 //! 1. [`HeadingDecimator`] (a pipeline [`Observer`]) averages the full-rate heading in bins of
 //!    `1/rate_hz` s — a box filter before down-sampling, so the output is not aliased gait sway.
-//! 2. [`align`] removes the heading offset (a measured heading starts wherever the sensor
-//!    pointed; the reference at its `start_heading_deg`), runs banded DTW onto the reference
-//!    profile, then refines the offset once by the median residual along the warping path and
-//!    aligns again (so an odd first seconds do not bias the whole alignment).
+//! 2. [`align`] runs banded DTW onto the reference profile. By default on the **turn rate**
+//!    (°/s, a central difference over ±[`DEFAULT_TURN_RATE_HALF_WINDOW_S`]) rather than the
+//!    heading itself — derivative DTW (Keogh & Pazzani 2001, "Derivative Dynamic Time
+//!    Warping"): a measured heading is offset from the map by the sensor's start direction,
+//!    drifts slowly (IMU) or is bent by indoor magnetic disturbances (MARG), and carries door
+//!    rotations and cut corners; on heading *values* DTW pays for those offsets by warping time
+//!    (measured on the simulated campaign: 6 of 78 true 90° events of one subject mapped more
+//!    than 3 s from their reference event, where the true heading itself matches within
+//!    0.4 s), while turn rates are offset-free and line turns up with turns. The heading offset
+//!    is then the median residual along the warping path (for `mean_abs_diff_deg`).
+//!    [`AlignFeature::Heading`] keeps the value alignment: offset from the first seconds, DTW,
+//!    the offset refined once by the median residual, DTW again.
 //! 3. [`Alignment::to_reference_s`] maps any recording time to reference time by linear
 //!    interpolation between decimated samples.
 
@@ -18,6 +26,23 @@ use serde::{Deserialize, Serialize};
 /// heading before the first alignment, s.
 pub const DEFAULT_OFFSET_WINDOW_S: f64 = 2.0;
 
+/// Half-width of the central difference that turns the decimated heading into a turn rate for
+/// [`AlignFeature::TurnRate`], s. ±0.4 s at 5 Hz (two samples each side) smooths the residual
+/// gait sway without blurring a 90° turn of 1–2 s; 0.2 s and 1.0 s gave the same alignment on
+/// the simulated campaign.
+pub const DEFAULT_TURN_RATE_HALF_WINDOW_S: f64 = 0.4;
+
+/// What DTW compares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AlignFeature {
+    /// The turn rate (derivative DTW): insensitive to heading offsets and drift. The default.
+    #[default]
+    TurnRate,
+    /// The heading values after removing the offset (classic DTW).
+    Heading,
+}
+
 /// How the alignment is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AlignParams {
@@ -28,6 +53,14 @@ pub struct AlignParams {
     pub band_fraction: f64,
     /// See [`DEFAULT_OFFSET_WINDOW_S`].
     pub offset_window_s: f64,
+    /// What DTW compares (default the turn rate); older reports without it aligned headings.
+    #[serde(default = "heading_feature")]
+    pub feature: AlignFeature,
+}
+
+/// Reports written before `feature` existed aligned heading values.
+fn heading_feature() -> AlignFeature {
+    AlignFeature::Heading
 }
 
 impl Default for AlignParams {
@@ -36,6 +69,7 @@ impl Default for AlignParams {
             rate_hz: DEFAULT_ALIGN_RATE_HZ,
             band_fraction: DEFAULT_BAND_FRACTION,
             offset_window_s: DEFAULT_OFFSET_WINDOW_S,
+            feature: AlignFeature::default(),
         }
     }
 }
@@ -170,29 +204,71 @@ pub fn align(
     if x.is_empty() || y.is_empty() {
         return Err(DtwError::Empty { n: x.len(), m: y.len() });
     }
-    let start_n = ((params.offset_window_s * measured.rate_hz).round() as usize).clamp(1, x.len());
-    let start_mean = x[..start_n].iter().sum::<f64>() / start_n as f64;
-    let mut offset = start_mean - y[0];
     let radius = band_radius(x.len(), y.len(), params.band_fraction);
     let shifted = |off: f64| -> Vec<f64> { x.iter().map(|v| v - off).collect() };
-    let first = dtw(&shifted(offset), y, radius)?;
-    let mut residuals: Vec<f64> = first
+    let (warp, offset) = match params.feature {
+        AlignFeature::TurnRate => {
+            let half_s = DEFAULT_TURN_RATE_HALF_WINDOW_S;
+            let warp = dtw(
+                &turn_rate_dps(x, measured.rate_hz, half_s),
+                &turn_rate_dps(y, reference.rate_hz, half_s),
+                radius,
+            )?;
+            let offset = median_residual(x, y, &warp.path, 0.0);
+            (warp, offset)
+        }
+        AlignFeature::Heading => {
+            let start_n = ((params.offset_window_s * measured.rate_hz).round() as usize).clamp(1, x.len());
+            let start_mean = x[..start_n].iter().sum::<f64>() / start_n as f64;
+            let mut offset = start_mean - y[0];
+            let first = dtw(&shifted(offset), y, radius)?;
+            offset += median_residual(x, y, &first.path, offset);
+            (dtw(&shifted(offset), y, radius)?, offset)
+        }
+    };
+    let mean_abs_diff_deg = warp
         .path
         .iter()
-        .map(|&(i, j)| x[i as usize] - offset - y[j as usize])
-        .collect();
-    residuals.sort_by(f64::total_cmp);
-    offset += residuals[residuals.len() / 2];
-    let warp = dtw(&shifted(offset), y, radius)?;
+        .map(|&(i, j)| (x[i as usize] - offset - y[j as usize]).abs())
+        .sum::<f64>()
+        / warp.path.len() as f64;
     Ok(Alignment {
         measured_t0_s: measured.t0_s,
         measured_rate_hz: measured.rate_hz,
         reference_rate_hz: reference.rate_hz,
         offset_deg: offset,
         band_radius: warp.radius,
-        mean_abs_diff_deg: warp.cost / warp.path.len() as f64,
+        mean_abs_diff_deg,
         reference_index: warp.reference_index_per_row(),
     })
+}
+
+/// Median of `x[i] − offset − y[j]` along a warping path, degrees.
+fn median_residual(x: &[f64], y: &[f64], path: &[(u32, u32)], offset: f64) -> f64 {
+    let mut r: Vec<f64> = path
+        .iter()
+        .map(|&(i, j)| x[i as usize] - offset - y[j as usize])
+        .collect();
+    r.sort_by(f64::total_cmp);
+    r[r.len() / 2]
+}
+
+/// Turn rate of a heading series sampled at `rate_hz`: central difference over ±`half_s`
+/// (one-sided at the ends), °/s.
+pub fn turn_rate_dps(heading_deg: &[f64], rate_hz: f64, half_s: f64) -> Vec<f64> {
+    let n = heading_deg.len();
+    let half = ((half_s * rate_hz).round() as usize).max(1);
+    (0..n)
+        .map(|i| {
+            let a = i.saturating_sub(half);
+            let b = (i + half).min(n.saturating_sub(1));
+            if b > a {
+                (heading_deg[b] - heading_deg[a]) * rate_hz / (b - a) as f64
+            } else {
+                0.0
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -200,6 +276,64 @@ mod tests {
     use super::*;
     use crate::counter::CounterParams;
     use crate::validation::path::{PathElement, ReferencePath};
+
+    #[test]
+    fn turn_rate_of_a_ramp_is_its_slope_everywhere() {
+        // 30 °/s at 5 Hz: 6° per sample.
+        let h: Vec<f64> = (0..20).map(|k| 6.0 * k as f64).collect();
+        let r = turn_rate_dps(&h, 5.0, 0.4);
+        assert!(r.iter().all(|v| (v - 30.0).abs() < 1e-9), "{r:?}");
+        assert_eq!(turn_rate_dps(&[3.0], 5.0, 0.4), vec![0.0]);
+    }
+
+    /// A heading drifting away from the map (an IMU's residual bias, 0.05 °/s, i.e. 45° over
+    /// the 15 minutes) does not pull the turn-rate alignment off its turns.
+    #[test]
+    fn turn_rate_alignment_ignores_slow_drift() {
+        let el = |d: f64, a: Option<f64>| match a {
+            None => PathElement::Leg {
+                duration_s: Some(d),
+                distance_m: None,
+                label: None,
+            },
+            Some(a) => PathElement::Turn {
+                angle_deg: a,
+                duration_s: Some(d),
+                label: None,
+            },
+        };
+        let mut elements = Vec::new();
+        for k in 0..30 {
+            elements.push(el(25.0, None));
+            elements.push(el(1.5, Some(if k % 3 == 0 { -90.0 } else { 90.0 })));
+        }
+        elements.push(el(20.0, None));
+        let reference = ReferencePath {
+            schema_version: 1,
+            name: "r".into(),
+            description: String::new(),
+            walking_speed_m_s: 1.2,
+            turn_rate_dps: 60.0,
+            start_heading_deg: 0.0,
+            elements,
+        };
+        let params = AlignParams::default();
+        let rp = reference.profile(params.rate_hz, &CounterParams::default());
+        let mut dec = HeadingDecimator::new(params.rate_hz);
+        for (k, h) in rp.heading_deg.iter().enumerate() {
+            let t = k as f64 / params.rate_hz;
+            dec.push(t, h + 0.05 * t);
+        }
+        let measured = dec.finish();
+        let a = align(&measured, &rp, &params).unwrap();
+        for t in rp.turns.iter().map(|t| t.start_s + 0.75) {
+            assert!(
+                (a.to_reference_s(t) - t).abs() < 0.5,
+                "turn at {t} s mapped to {}",
+                a.to_reference_s(t)
+            );
+        }
+    }
 
     #[test]
     fn decimator_averages_bins_and_holds_over_gaps() {
@@ -270,14 +404,21 @@ mod tests {
         for (k, h) in wp.heading_deg.iter().enumerate() {
             dec.push(k as f64 / 50.0, *h);
         }
-        let a = align(&dec.finish(), &rp, &params).unwrap();
-        assert!((a.offset_deg - 37.0).abs() < 2.0, "offset {}", a.offset_deg);
-        // Middle of the 180° turn: walked at 15 + 2 + 30 + 2 + 22.5 + 1.5 = 73 s, reference at
-        // 10 + 2 + 20 + 2 + 15 + 1.5 = 50.5 s.
-        let r = a.to_reference_s(73.0);
-        assert!((r - 50.5).abs() < 0.5, "{r}");
-        // Middle of the first turn: 16 s walked, 11 s reference.
-        assert!((a.to_reference_s(16.0) - 11.0).abs() < 0.5);
-        assert!(a.mean_abs_diff_deg < 2.0, "{}", a.mean_abs_diff_deg);
+        let measured = dec.finish();
+        for feature in [AlignFeature::TurnRate, AlignFeature::Heading] {
+            let a = align(&measured, &rp, &AlignParams { feature, ..params }).unwrap();
+            assert!(
+                (a.offset_deg - 37.0).abs() < 2.0,
+                "{feature:?}: offset {}",
+                a.offset_deg
+            );
+            // Middle of the 180° turn: walked at 15 + 2 + 30 + 2 + 22.5 + 1.5 = 73 s, reference
+            // at 10 + 2 + 20 + 2 + 15 + 1.5 = 50.5 s.
+            let r = a.to_reference_s(73.0);
+            assert!((r - 50.5).abs() < 0.5, "{feature:?}: {r}");
+            // Middle of the first turn: 16 s walked, 11 s reference.
+            assert!((a.to_reference_s(16.0) - 11.0).abs() < 0.5, "{feature:?}");
+            assert!(a.mean_abs_diff_deg < 2.0, "{feature:?}: {}", a.mean_abs_diff_deg);
+        }
     }
 }

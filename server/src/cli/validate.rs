@@ -51,6 +51,10 @@ pub struct Args {
     /// Rate the headings are decimated to for alignment, Hz.
     #[arg(long, default_value_t = validation::dtw::DEFAULT_ALIGN_RATE_HZ)]
     pub align_rate_hz: f64,
+    /// What the alignment compares: `turn-rate` (derivative DTW, robust to heading offsets and
+    /// drift) or `heading` (the heading values).
+    #[arg(long, default_value = "turn-rate", value_parser = ["turn-rate", "heading"])]
+    pub align_on: String,
     /// Print one JSON document instead of the tables.
     #[arg(long)]
     pub json: bool,
@@ -77,6 +81,11 @@ impl Args {
             align: AlignParams {
                 rate_hz: self.align_rate_hz,
                 band_fraction: self.band_fraction,
+                feature: if self.align_on == "heading" {
+                    validation::align::AlignFeature::Heading
+                } else {
+                    validation::align::AlignFeature::TurnRate
+                },
                 ..AlignParams::default()
             },
             classify: ClassifyParams {

@@ -261,6 +261,44 @@ async fn stored_validation_equals_offline_validate_and_bad_input_is_refused() {
         .find(|l| l["level_deg"] == 90)
         .map(|l| l["methods"].clone());
     assert!(table_marg.is_some(), "the table has a 90° column: {}", report["table"]);
+    assert_eq!(got.json["params"]["align_on"], "turn_rate");
+    assert_eq!(report["params"]["align"]["feature"], "turn_rate");
+
+    // Aligning on heading values instead (`--align-on heading`), one recording, MARG only.
+    let started = c
+        .post(
+            &vals_url,
+            serde_json::json!({
+                "reference_path_id": rp_id,
+                "recordings": [rec_ids[1]],
+                "methods": ["marg"],
+                "align_on": "heading",
+            }),
+        )
+        .await;
+    assert_eq!(started.status, 201, "{}", started.text);
+    let done = c
+        .wait_job(started.json["job"]["id"].as_str().unwrap(), JOB_TIMEOUT)
+        .await;
+    assert_eq!(done["state"], "succeeded", "{done}");
+    let heading_val = c.get(done["validation"]["url"].as_str().unwrap()).await;
+    let offline_heading = offline_validate(
+        &work,
+        &[
+            "--path",
+            "path.json",
+            "--calibration",
+            "cal.json",
+            "--method",
+            "marg",
+            "--align-on",
+            "heading",
+            &files[1],
+        ],
+    );
+    assert_eq!(heading_val.json["report"], offline_heading);
+    assert_eq!(heading_val.json["report"]["params"]["align"]["feature"], "heading");
+
     let listed = c.get(&vals_url).await;
     assert_eq!(listed.status, 200, "{}", listed.text);
     assert_eq!(listed.json["items"][0]["id"], val_id.as_str());

@@ -16,6 +16,7 @@ use axum::http::StatusCode;
 use rotometer_core::counter::CounterParams;
 use rotometer_core::error::{Issue, Location};
 use rotometer_core::orientation::Method;
+use rotometer_core::validation::align::AlignFeature;
 use rotometer_core::validation::path::DEFAULT_PROFILE_RATE_HZ;
 use rotometer_core::validation::{PathElement, PathError, ReferencePath, ReferenceSummary};
 use serde::{Deserialize, Serialize};
@@ -188,6 +189,9 @@ pub struct ValidationRequest {
     pub tolerance_s: Option<f64>,
     pub band_fraction: Option<f64>,
     pub align_rate_hz: Option<f64>,
+    /// `turn_rate` (default) or `heading`.
+    #[schema(value_type = Option<String>)]
+    pub align_on: Option<AlignFeature>,
 }
 
 /// A validation: what it compares, its job's state and, once done, the report.
@@ -280,6 +284,7 @@ pub async fn create(
         tolerance_s: body.tolerance_s.unwrap_or(d.tolerance_s),
         band_fraction: body.band_fraction.unwrap_or(d.band_fraction),
         align_rate_hz: body.align_rate_hz.unwrap_or(d.align_rate_hz),
+        align_on: body.align_on.unwrap_or(d.align_on),
     };
     params.check().map_err(ApiError::BadRequest)?;
     if body.methods.as_ref().is_some_and(|m| m.is_empty()) {

@@ -15,6 +15,7 @@ use rotometer_core::calibration::CalibrationProfile;
 use rotometer_core::counter::CounterParams;
 use rotometer_core::mounting::MountingSpec;
 use rotometer_core::orientation::Method;
+use rotometer_core::validation::align::AlignFeature;
 use rotometer_core::validation::{self, AlignParams, ClassifyParams, ReferencePath, ValidationParams};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -39,6 +40,10 @@ pub struct ValidateParams {
     pub band_fraction: f64,
     /// Rate the headings are decimated to for alignment, Hz (default 5, `--align-rate-hz`).
     pub align_rate_hz: f64,
+    /// What DTW compares: `turn_rate` (default, derivative DTW) or `heading` (`--align-on`).
+    #[serde(default)]
+    #[schema(value_type = String)]
+    pub align_on: AlignFeature,
 }
 
 impl Default for ValidateParams {
@@ -49,6 +54,7 @@ impl Default for ValidateParams {
             tolerance_s: validation::classify::DEFAULT_TOLERANCE_S,
             band_fraction: validation::dtw::DEFAULT_BAND_FRACTION,
             align_rate_hz: validation::dtw::DEFAULT_ALIGN_RATE_HZ,
+            align_on: AlignFeature::default(),
         }
     }
 }
@@ -75,6 +81,7 @@ impl ValidateParams {
             align: AlignParams {
                 rate_hz: self.align_rate_hz,
                 band_fraction: self.band_fraction,
+                feature: self.align_on,
                 ..AlignParams::default()
             },
             classify: ClassifyParams {

@@ -3,7 +3,8 @@
 //! `validate` job over both uploaded recordings with the device's calibration profile — and the
 //! stored report is exactly `rotometer validate --json` on the same files and options. Plus the
 //! refusals: a bad reference path (422 naming the field), recordings and reference paths of
-//! another study (404), a viewer starting a validation (403), bad parameters (400).
+//! another study (404), a viewer starting a validation (403), bad parameters (400), and a
+//! recording the job cannot analyse (the job fails with the reason).
 
 use rotometer_core::sim::{PathElement, Scenario, SimOptions, preset, write_recording};
 use rotometer_core::validation::campaign::reference_from_map;
@@ -303,6 +304,42 @@ async fn stored_validation_equals_offline_validate_and_bad_input_is_refused() {
     assert_eq!(listed.status, 200, "{}", listed.text);
     assert_eq!(listed.json["items"][0]["id"], val_id.as_str());
     assert_eq!(&listed.json["items"][0]["report"], report);
+    assert_eq!(listed.json["items"].as_array().unwrap().len(), 2);
+
+    // A recording the job cannot analyse with the asked method fails the job (not retried),
+    // with the reason on the validation and no report.
+    let mut no_mag = String::from("t_s,acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps\n");
+    for i in 0..500 {
+        no_mag.push_str(&format!("{:.2},0,0,1,0,0,0.5\n", i as f64 * 0.02));
+    }
+    let up = c
+        .put_bytes(
+            &format!("{}?file_name=nomag.csv", fx.upload_path(&fx.participant_b)),
+            no_mag.into_bytes(),
+        )
+        .await;
+    assert_eq!(up.status, 201, "{}", up.text);
+    let started = c
+        .post(
+            &vals_url,
+            serde_json::json!({
+                "reference_path_id": rp_id,
+                "recordings": [up.json["recording"]["id"]],
+                "methods": ["marg"],
+            }),
+        )
+        .await;
+    assert_eq!(started.status, 201, "{}", started.text);
+    let done = c
+        .wait_job(started.json["job"]["id"].as_str().unwrap(), JOB_TIMEOUT)
+        .await;
+    assert_eq!(done["state"], "failed", "{done}");
+    assert_eq!(done["attempts"], 1, "bad input is not retried: {done}");
+    let failed = c.get(done["validation"]["url"].as_str().unwrap()).await;
+    assert_eq!(failed.json["state"], "failed");
+    assert!(failed.json["report"].is_null());
+    let error = failed.json["error"].as_str().unwrap_or_default();
+    assert!(error.contains("nomag.csv") && error.contains("magnetometer"), "{error}");
 
     // A bad reference path: 422 naming the field, nothing stored.
     let mut bad: serde_json::Value = serde_json::from_str(&reference_json).unwrap();

@@ -16,7 +16,9 @@ def gen_csv(path, seconds, rate_hz, seed, yaw_dps=20.0):
            -1: f"0.0,0.0,{-yaw_dps:.3f},20.0,0.0,-40.0\n"}
     block = int(rate_hz * 9)
     with open(path, "w", buffering=1 << 20) as f:
-        f.write("# device_id: BENCH-1\n# start_time: 2024-05-01T00:00:00Z\n")
+        # The seed in a comment keeps every file's bytes distinct (the sample pattern repeats
+        # for seeds 1000 apart, and the server deduplicates identical bytes).
+        f.write(f"# device_id: BENCH-1\n# start_time: 2024-05-01T00:00:00Z\n# annotation.seed: {seed}\n")
         f.write("t_s,acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps,mag_x_ut,mag_y_ut,mag_z_ut\n")
         for start in range(0, n, 65536):
             rows = []

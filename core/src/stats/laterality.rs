@@ -106,7 +106,7 @@ impl ParticipantSummary {
 /// Errors: a walking time that is negative, NaN or infinite (naming the recording).
 pub fn participant_summary(recordings: &[RecordingCounts]) -> Result<ParticipantSummary, StatsError> {
     let mut walking_s = 0.0;
-    let mut sums: BTreeMap<u32, LeftRight> = LEVELS_DEG.iter().map(|&l| (l, LeftRight::default())).collect();
+    let mut sums: BTreeMap<u32, LeftRight> = BTreeMap::new();
     for r in recordings {
         if !(r.walking_s.is_finite() && r.walking_s >= 0.0) {
             return Err(StatsError::InvalidWalkingTime {
@@ -120,6 +120,30 @@ pub fn participant_summary(recordings: &[RecordingCounts]) -> Result<Participant
             sum.left += c.left;
             sum.right += c.right;
         }
+    }
+    pooled_participant_summary(recordings.len(), walking_s, &sums)
+}
+
+/// The same summary from totals already pooled (e.g. summed by the database): `recordings`
+/// pooled, their total walking time, and the summed counts per level. Levels of
+/// [`LEVELS_DEG`] missing from `sums` count as zero.
+/// Errors: a walking time that is negative, NaN or infinite.
+pub fn pooled_participant_summary(
+    recordings: usize,
+    walking_s: f64,
+    level_sums: &BTreeMap<u32, LeftRight>,
+) -> Result<ParticipantSummary, StatsError> {
+    if !(walking_s.is_finite() && walking_s >= 0.0) {
+        return Err(StatsError::InvalidWalkingTime {
+            recording: format!("{recordings} pooled recording(s)"),
+            value: walking_s,
+        });
+    }
+    let mut sums: BTreeMap<u32, LeftRight> = LEVELS_DEG.iter().map(|&l| (l, LeftRight::default())).collect();
+    for (&level, c) in level_sums {
+        let sum = sums.entry(level).or_default();
+        sum.left += c.left;
+        sum.right += c.right;
     }
     let walking_hours = walking_s / S_PER_H;
     let per_hour = |count: u64| (walking_hours > 0.0).then(|| count as f64 / walking_hours);
@@ -143,7 +167,7 @@ pub fn participant_summary(recordings: &[RecordingCounts]) -> Result<Participant
         })
         .collect::<Result<_, StatsError>>()?;
     Ok(ParticipantSummary {
-        recordings: recordings.len(),
+        recordings,
         walking_s,
         walking_hours,
         levels,
@@ -340,6 +364,27 @@ mod tests {
         assert_eq!((l270.laterality_index, l270.binomial_p), (None, None));
         assert_eq!(l270.left_per_hour, Some(0.0));
         assert_eq!(s.levels[3].laterality_index, Some(1.0));
+    }
+
+    /// Totals pooled elsewhere (the server sums in SQL) give the same summary as the recordings.
+    #[test]
+    fn pooled_totals_give_the_same_summary_as_the_recordings() {
+        let recs = [
+            recording("a", 1800.0, &[(90, 10, 5), (180, 2, 2), (360, 0, 1)]),
+            recording("b", 5400.0, &[(90, 20, 15), (180, 1, 0)]),
+        ];
+        let sums: BTreeMap<u32, LeftRight> = [
+            (90, LeftRight { left: 30, right: 20 }),
+            (180, LeftRight { left: 3, right: 2 }),
+            (360, LeftRight { left: 0, right: 1 }),
+        ]
+        .into_iter()
+        .collect();
+        assert_eq!(
+            pooled_participant_summary(2, 7200.0, &sums).unwrap(),
+            participant_summary(&recs).unwrap()
+        );
+        assert!(pooled_participant_summary(1, f64::NAN, &sums).is_err());
     }
 
     #[test]

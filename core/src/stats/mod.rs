@@ -33,6 +33,7 @@ pub use descriptive::{
 pub use laterality::{
     CohortComparison, CohortLevelSummary, CohortSummary, LeftRight, LevelComparison, ParticipantLevel,
     ParticipantSummary, RecordingCounts, cohort_summary, compare_cohorts, laterality_index, participant_summary,
+    pooled_participant_summary,
 };
 pub use mann_whitney::{MannWhitneyResult, mann_whitney_u};
 pub use wilcoxon::{WilcoxonResult, wilcoxon_signed_rank};

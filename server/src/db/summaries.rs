@@ -3,37 +3,46 @@
 
 use sqlx::SqliteExecutor;
 
-/// Counts at one level of one recording's newest result (a recording has one row per level).
+/// One participant's counts at one level, summed over the newest result of each of their
+/// recordings (a result has one row per level).
 #[derive(Debug, Clone, sqlx::FromRow)]
-pub struct RecordingLevelRow {
+pub struct ParticipantLevelRow {
     pub participant_id: String,
     pub code: String,
     pub cohort_id: Option<String>,
-    pub recording_id: String,
-    pub walking_s: f64,
     pub level_deg: i64,
+    /// Recordings pooled at this level.
+    pub recordings: i64,
+    /// Their walking time, s.
+    pub walking_s: f64,
     pub left_count: i64,
     pub right_count: i64,
 }
 
-/// Per-level counts of every analysed recording of a study, optionally of one cohort and/or
-/// one participant, ordered by participant code and recording.
-pub async fn recording_levels(
+/// Per-participant, per-level sums over every analysed recording of a study, optionally of one
+/// cohort and/or one participant, ordered by participant code.
+///
+/// Why summed in SQL: the cohort summary of 200 participants × 7 recordings read one row per
+/// recording and level (5 600 rows) and spent most of its time decoding them; the sums are 800
+/// rows and pooling is a sum anyway (`rotometer_core::stats::pooled_participant_summary`).
+pub async fn participant_levels(
     ex: impl SqliteExecutor<'_>,
     study_id: &str,
     cohort_id: Option<&str>,
     participant_id: Option<&str>,
-) -> sqlx::Result<Vec<RecordingLevelRow>> {
+) -> sqlx::Result<Vec<ParticipantLevelRow>> {
     sqlx::query_as(
-        "SELECT p.id AS participant_id, p.code, p.cohort_id, r.recording_id, r.walking_s, \
-         c.level_deg, c.left_count, c.right_count \
+        "SELECT p.id AS participant_id, p.code, p.cohort_id, c.level_deg, \
+         COUNT(*) AS recordings, TOTAL(r.walking_s) AS walking_s, \
+         SUM(c.left_count) AS left_count, SUM(c.right_count) AS right_count \
          FROM participants p \
          JOIN results r ON r.participant_id = p.id \
          JOIN result_counts c ON c.result_id = r.id \
          WHERE p.study_id = ? AND (? IS NULL OR p.cohort_id = ?) AND (? IS NULL OR p.id = ?) \
          AND r.id = (SELECT r2.id FROM results r2 WHERE r2.recording_id = r.recording_id \
                      ORDER BY r2.created_at DESC, r2.id DESC LIMIT 1) \
-         ORDER BY p.code, p.id, r.recording_id, c.level_deg",
+         GROUP BY p.id, c.level_deg \
+         ORDER BY p.code, p.id, c.level_deg",
     )
     .bind(study_id)
     .bind(cohort_id)

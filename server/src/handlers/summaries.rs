@@ -4,25 +4,28 @@
 use super::study_for;
 use crate::app::AppState;
 use crate::auth::{Auth, Role};
-use crate::db::{self, summaries::RecordingLevelRow};
+use crate::db::{self, summaries::ParticipantLevelRow};
 use crate::error::{ApiError, ApiResult};
 use crate::extract::{Json, Path, Query};
 use axum::extract::State;
-use rotometer_core::stats::{self, CohortComparison, CohortSummary, LeftRight, ParticipantSummary, RecordingCounts};
+use rotometer_core::stats::{self, CohortComparison, CohortSummary, LeftRight, ParticipantSummary};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
-/// One participant's recordings as the stats functions take them, grouped from the rows
-/// (ordered by participant then recording).
+/// One participant's pooled totals, grouped from the per-level rows (ordered by participant).
 #[derive(Debug)]
 pub struct ParticipantCounts {
     pub participant_id: String,
     pub code: String,
     pub cohort_id: Option<String>,
-    pub recordings: Vec<RecordingCounts>,
+    /// Recordings pooled (the largest count over levels: every result stores every level).
+    pub recordings: usize,
+    pub walking_s: f64,
+    pub levels: BTreeMap<u32, LeftRight>,
 }
 
-/// Groups per-level rows into participants → recordings.
-pub fn group(rows: Vec<RecordingLevelRow>) -> Vec<ParticipantCounts> {
+/// Groups per-level rows into participants.
+pub fn group(rows: Vec<ParticipantLevelRow>) -> Vec<ParticipantCounts> {
     let mut out: Vec<ParticipantCounts> = Vec::new();
     for r in rows {
         if out.last().is_none_or(|p| p.participant_id != r.participant_id) {
@@ -30,19 +33,18 @@ pub fn group(rows: Vec<RecordingLevelRow>) -> Vec<ParticipantCounts> {
                 participant_id: r.participant_id.clone(),
                 code: r.code.clone(),
                 cohort_id: r.cohort_id.clone(),
-                recordings: Vec::new(),
+                recordings: 0,
+                walking_s: 0.0,
+                levels: BTreeMap::new(),
             });
         }
         let p = out.last_mut().expect("just pushed");
-        if p.recordings.last().is_none_or(|rc| rc.recording != r.recording_id) {
-            p.recordings.push(RecordingCounts {
-                recording: r.recording_id.clone(),
-                walking_s: r.walking_s,
-                levels: Default::default(),
-            });
+        let n = r.recordings.max(0) as usize;
+        if n > p.recordings {
+            p.recordings = n;
+            p.walking_s = r.walking_s;
         }
-        let rc = p.recordings.last_mut().expect("just pushed");
-        rc.levels.insert(
+        p.levels.insert(
             r.level_deg as u32,
             LeftRight {
                 left: r.left_count.max(0) as u64,
@@ -76,11 +78,11 @@ async fn participant_summaries(
     cohort: Option<&str>,
     participant: Option<&str>,
 ) -> ApiResult<Vec<ParticipantSummaryView>> {
-    let rows = db::summaries::recording_levels(&st.pool, study, cohort, participant).await?;
+    let rows = db::summaries::participant_levels(&st.pool, study, cohort, participant).await?;
     group(rows)
         .into_iter()
         .map(|p| {
-            let summary = stats::participant_summary(&p.recordings).map_err(stats_err)?;
+            let summary = stats::pooled_participant_summary(p.recordings, p.walking_s, &p.levels).map_err(stats_err)?;
             Ok(ParticipantSummaryView {
                 participant_id: p.participant_id,
                 code: p.code,

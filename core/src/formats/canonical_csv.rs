@@ -9,6 +9,7 @@
 //! over a reused block buffer, `fast-float2` per field), reaches ~3× that, which the 1-second
 //! whole-day target needs. Foreign CSVs, where flexibility matters, go through `csv` (mapped CSV).
 
+use super::plain_decimal::plain_line;
 use crate::error::{Issue, IssueList, Location, ReadError, Warning};
 use crate::recording::{Format, RecordingMeta};
 use crate::sample::Sample;
@@ -310,6 +311,13 @@ impl<R: Read> CanonicalCsvReader<R> {
             }
             return None;
         }
+        self.accept(&vals, line_no)
+    }
+
+    /// Checks a parsed line's timestamp against the previous line's and builds the sample.
+    #[inline]
+    fn accept(&mut self, vals: &[f64; 10], line_no: u64) -> Option<Sample> {
+        let n = self.n_cols;
         let t = vals[0];
         if let Some(prev) = self.prev_t
             && t <= prev
@@ -367,7 +375,19 @@ impl<R: Read> SampleSource for CanonicalCsvReader<R> {
             return Ok(0);
         }
         let mut n = 0;
+        let mut vals = [0.0f64; 10];
         while n < max {
+            // Fast path: a complete line of plain decimals (nearly every line of a day).
+            if let Some(len) = plain_line(&self.buf[self.pos..], self.n_cols, &mut vals) {
+                let line_no = self.line;
+                self.line += 1;
+                self.pos += len;
+                if let Some(sample) = self.accept(&vals, line_no) {
+                    out.push(sample);
+                    n += 1;
+                }
+                continue;
+            }
             let Some((s, e)) = self.next_line()? else {
                 self.finished = true;
                 std::mem::take(&mut self.issues).into_result(&self.meta.source)?;

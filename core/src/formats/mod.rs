@@ -14,6 +14,7 @@ pub mod timefmt;
 pub mod warnings;
 
 mod canonical_bridge;
+mod plain_decimal;
 
 pub use canonical_csv::CanonicalCsvReader;
 pub use compressed::{DecompressionBomb, DecompressionLimits};

@@ -31,7 +31,8 @@ pub struct Args {
     /// Print the figures as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Internal: run one analysis of FILE in this process and print its time and peak memory.
+    /// Internal: run one analysis of FILE in this process ("same" or "threaded" reader) and print
+    /// its time and peak memory; "parse" only reads FILE and prints the parse rate.
     #[arg(long, hide = true)]
     pub child: Option<String>,
 }
@@ -226,6 +227,27 @@ fn run_child(mode: &str, file: &Path) -> anyhow::Result<ChildFigures> {
 /// One whole analysis, as `rotometer analyze` runs it, then its peak resident memory.
 fn child(mode: &str, file: &Path) -> anyhow::Result<()> {
     let t = Instant::now();
+    if mode == "parse" {
+        // Parsing alone (for profiling the reader): `bench --child parse --file F`.
+        let mut src = open_recording(file)?;
+        let mut buf = Vec::with_capacity(8192);
+        let mut samples = 0u64;
+        loop {
+            buf.clear();
+            let n = src.read_block(&mut buf, 8192)?;
+            if n == 0 {
+                break;
+            }
+            samples += n as u64;
+        }
+        let elapsed_s = t.elapsed().as_secs_f64();
+        let mb = std::fs::metadata(file)?.len() as f64 / 1e6;
+        println!(
+            "{}",
+            serde_json::json!({"elapsed_s": elapsed_s, "samples": samples, "mb_per_s": mb / elapsed_s})
+        );
+        return Ok(());
+    }
     let src = open_recording(file)?;
     let config = rotometer_core::AnalysisConfig::default();
     let report = if mode == "threaded" {

@@ -1,0 +1,224 @@
+//! The fast path of the canonical CSV reader: lines made only of plain decimals.
+//!
+//! Almost every field a logger or `rotometer convert` writes is a plain decimal — optional `-`,
+//! digits, optional `.` and digits (`19.760`, `-0.0273`, `-36.30`). Such a field with at most
+//! 15 digits is an exact integer `m < 2^53` divided by an exact power of ten `10^e`, and one
+//! IEEE division of two exact operands is correctly rounded: the result is the same `f64` that
+//! `fast-float2` (also correctly rounded) returns, bit for bit (Clinger's fast path;
+//! `tests::agrees_with_fast_float` checks it on random fields).
+//!
+//! The line is scanned once, byte by byte, accumulating the digits of each field as it goes: no
+//! per-field `memchr` (whose set-up cost dominates on 6-byte fields), no trimming, no UTF-8
+//! check. Tried and measured slower here (the crate forbids `unsafe`, so no SIMD intrinsics):
+//! SWAR — eight bytes per `u64` — both per field (digit counting and Lemire's 8-digit
+//! conversion; its chain from one field's end to the next field's start is longer than the byte
+//! loop's) and per line (bit maps of `,` `.` `-`, then fields by bit tricks; ~2× the
+//! instructions of the byte loop).
+//!
+//! Anything else — exponents, `+`, blanks, `inf`, empty or malformed fields, a wrong number of
+//! fields, a line cut by the end of the read buffer — makes [`plain_line`] return `None`, and
+//! the reader parses that line with its general path, which reports errors exactly as before.
+
+/// Most digits a field may have here: `10^15 < 2^53`, so the mantissa is exact.
+const MAX_DIGITS: usize = 15;
+
+/// Exact powers of ten as `f64` (every `10^e` with `e ≤ 22` is representable exactly).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20,
+    1e21, 1e22,
+];
+
+/// `±m / 10^decimals`, exact operands (`m < 2^53`, `decimals ≤ 22`): correctly rounded.
+#[inline(always)]
+fn signed(m: u64, decimals: usize, neg: bool) -> f64 {
+    // `m < 2^53` fits i64; the signed conversion is one instruction, the unsigned one several.
+    let v = m as i64 as f64 / POW10[decimals];
+    // The sign as a bit, not a branch: signs of successive fields are unpredictable.
+    f64::from_bits(v.to_bits() | ((neg as u64) << 63))
+}
+
+/// Reads decimal digits from `b[i..]` into `m`; returns the index after the last digit.
+#[inline(always)]
+fn digits(b: &[u8], mut i: usize, m: &mut u64) -> usize {
+    while let Some(&c) = b.get(i) {
+        let d = c.wrapping_sub(b'0');
+        if d >= 10 {
+            break;
+        }
+        *m = m.wrapping_mul(10).wrapping_add(d as u64);
+        i += 1;
+    }
+    i
+}
+
+/// Parses a plain decimal starting at `b[i]`. Returns the value and the index of the byte
+/// after it, or `None` when the field is not a plain decimal this path converts exactly.
+#[inline(always)]
+fn plain_decimal(b: &[u8], i: usize) -> Option<(f64, usize)> {
+    let neg = b.get(i) == Some(&b'-');
+    let start = i + neg as usize;
+    let mut m = 0u64;
+    let int_end = digits(b, start, &mut m);
+    let (end, decimals) = if b.get(int_end) == Some(&b'.') {
+        let e = digits(b, int_end + 1, &mut m);
+        (e, e - int_end - 1)
+    } else {
+        (int_end, 0)
+    };
+    let total = (int_end - start) + decimals;
+    if total == 0 || total > MAX_DIGITS {
+        return None;
+    }
+    // `total ≤ 15` bounds `decimals` by 15 < POW10.len().
+    Some((signed(m, decimals, neg), end))
+}
+
+/// Parses one line of exactly `n` (1..=10) plain decimal fields separated by `,` and ended by
+/// `\n` or `\r\n`, starting at `b[0]`, into `out[..n]`. Returns the bytes consumed including
+/// the line end, or `None` when the line must go through the general path.
+#[inline]
+pub(crate) fn plain_line(b: &[u8], n: usize, out: &mut [f64; 10]) -> Option<usize> {
+    let mut i = 0;
+    for (k, slot) in out.iter_mut().enumerate().take(n) {
+        let (v, j) = plain_decimal(b, i)?;
+        *slot = v;
+        let term = *b.get(j)?;
+        if k + 1 < n {
+            if term != b',' {
+                return None;
+            }
+            i = j + 1;
+        } else if term == b'\n' {
+            return Some(j + 1);
+        } else if term == b'\r' && b.get(j + 1) == Some(&b'\n') {
+            return Some(j + 2);
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The fast path on `line`: bytes consumed and values.
+    fn both(line: &[u8], n: usize) -> Option<(usize, [f64; 10])> {
+        let mut a = [0.0; 10];
+        plain_line(line, n, &mut a).map(|c| (c, a))
+    }
+
+    /// The value of field `s` alone (as a one-field line), both paths agreeing.
+    fn one(s: &str) -> Option<f64> {
+        let line = format!("{s}\n");
+        both(line.as_bytes(), 1).map(|(_, v)| v[0])
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+        /// Every field the fast path accepts converts to exactly fast-float's value.
+        #[test]
+        fn agrees_with_fast_float(neg in any::<bool>(), int in "[0-9]{0,9}", frac in proptest::option::of("[0-9]{0,12}")) {
+            let n_digits = int.len() + frac.as_ref().map_or(0, String::len);
+            let s = format!("{}{}{}", if neg { "-" } else { "" }, int, frac.map(|f| format!(".{f}")).unwrap_or_default());
+            let want = fast_float2::parse::<f64, _>(s.as_bytes()).ok();
+            match one(&s) {
+                Some(v) => prop_assert_eq!(Some(v.to_bits()), want.map(f64::to_bits), "{}", s),
+                None => prop_assert!(n_digits == 0 || n_digits > MAX_DIGITS, "{} refused", s),
+            }
+        }
+
+        /// Random doubles printed with a few decimals (as writers do) round-trip identically.
+        #[test]
+        fn printed_values_agree(x in -1e6f64..1e6, d in 0usize..9) {
+            let s = format!("{x:.d$}");
+            let want = fast_float2::parse::<f64, _>(s.as_bytes()).unwrap();
+            prop_assert_eq!(one(&s).map(f64::to_bits), Some(want.to_bits()), "{}", s);
+        }
+
+        /// Lines of random bytes from the CSV alphabet: accepted exactly when every field is a
+        /// plain decimal and the count and line end are right, and then with fast-float's values.
+        #[test]
+        fn random_lines_agree_with_fast_float(line in "[-0-9.,\r\n ex]{0,140}", n in 1usize..=10) {
+            let text = line.split('\n').next().unwrap_or("");
+            let text = text.strip_suffix('\r').unwrap_or(text);
+            let fields: Vec<&str> = text.split(',').collect();
+            let plain = |f: &str| {
+                let d = f.strip_prefix('-').unwrap_or(f);
+                let digits = d.bytes().filter(u8::is_ascii_digit).count();
+                d.bytes().all(|c| c.is_ascii_digit() || c == b'.') && d.bytes().filter(|&c| c == b'.').count() <= 1 && (1..=MAX_DIGITS).contains(&digits)
+            };
+            let want = (line.contains('\n') && fields.len() == n && fields.iter().all(|f| plain(f))).then(|| fields.iter().map(|f| fast_float2::parse::<f64, _>(f.as_bytes()).unwrap().to_bits()).collect::<Vec<_>>());
+            let got = both(line.as_bytes(), n).map(|(_, v)| v[..n].iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+            prop_assert_eq!(got, want, "{:?}", line);
+        }
+
+        /// Well-formed lines of 7 to 10 fields, long and short, with the rest of a buffer after:
+        /// accepted unless a field has no digit or too many, with fast-float's values.
+        #[test]
+        fn sample_lines_agree(fields in proptest::collection::vec((any::<bool>(), "[0-9]{0,10}", proptest::option::of("[0-9]{0,10}")), 7..=10), crlf in any::<bool>(), tail in "[-0-9.,\n]{0,20}") {
+            let n = fields.len();
+            let mut line = fields.iter().map(|(neg, i, f)| format!("{}{}{}", if *neg { "-" } else { "" }, i, f.as_ref().map(|f| format!(".{f}")).unwrap_or_default())).collect::<Vec<_>>().join(",");
+            line.push_str(if crlf { "\r\n" } else { "\n" });
+            let len = line.len();
+            line.push_str(&tail);
+            let texts: Vec<&str> = line[..len].trim_end().split(',').collect();
+            let digits = |f: &str| f.bytes().filter(u8::is_ascii_digit).count();
+            let exact = texts.iter().all(|f| (1..=MAX_DIGITS).contains(&digits(f)));
+            match both(line.as_bytes(), n) {
+                Some((consumed, v)) => {
+                    prop_assert!(exact);
+                    prop_assert_eq!(consumed, len);
+                    for (f, x) in texts.iter().zip(v) {
+                        prop_assert_eq!(x.to_bits(), fast_float2::parse::<f64, _>(f.as_bytes()).unwrap().to_bits(), "{}", f);
+                    }
+                }
+                None => prop_assert!(!exact, "{:?} refused", line),
+            }
+        }
+    }
+
+    #[test]
+    fn signs_zero_and_shapes() {
+        assert_eq!(one("-0.000").map(f64::to_bits), Some((-0.0f64).to_bits()));
+        assert_eq!(one("5."), Some(5.0));
+        assert_eq!(one(".25"), Some(0.25));
+        assert_eq!(one("123456789.123456"), Some(123456789.123456));
+        for refused in [
+            "",
+            "-",
+            ".",
+            "-.",
+            "1e3",
+            "+1",
+            " 1",
+            "inf",
+            "nan",
+            "1.2.3",
+            "1-2",
+            "1234567890123456",
+        ] {
+            assert_eq!(one(refused), None, "{refused:?}");
+        }
+    }
+
+    #[test]
+    fn lines_need_exactly_n_fields_and_a_line_end() {
+        assert_eq!(both(b"1,2,3\n", 3).map(|r| r.0), Some(6));
+        assert_eq!(both(b"1,2,3\n", 3).unwrap().1[..3], [1.0, 2.0, 3.0]);
+        assert_eq!(both(b"1,2,-3.5\r\nx", 3).map(|r| r.0), Some(10));
+        for refused in [
+            &b"1,2,3"[..],
+            b"1,2\n",
+            b"1,2,3,4\n",
+            b"1,2,3\r",
+            b"1,,3\n",
+            b"1,2 ,3\n",
+            b"1,2,3 \n",
+            b"1,2,3\r\r\n",
+        ] {
+            assert_eq!(both(refused, 3), None, "{:?}", String::from_utf8_lossy(refused));
+        }
+    }
+}

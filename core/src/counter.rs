@@ -256,7 +256,7 @@ impl TurnCounters {
 
     /// Feeds one heading sample; events completed at this sample are appended to `out`
     /// in level order (as given in the parameters), left before right.
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, t_s: f64, heading_deg: f64, out: &mut Vec<TurnEvent>) {
         if !self.started {
             if heading_deg.is_nan() {

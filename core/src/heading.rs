@@ -60,13 +60,18 @@ fn small_angle(cross: f64, dot: f64) -> f64 {
     if dot > 0.0 && cross.abs() <= SERIES_MAX_TAN * dot {
         let r = cross / dot;
         let r2 = r * r;
-        // atan r = r − r³/3 + r⁵/5 − … − r¹⁵/15 (Horner in r²).
-        let p = 1.0 / 13.0 - r2 * (1.0 / 15.0);
-        let p = -1.0 / 11.0 + r2 * p;
-        let p = 1.0 / 9.0 + r2 * p;
-        let p = -1.0 / 7.0 + r2 * p;
-        let p = 1.0 / 5.0 + r2 * p;
-        let p = -1.0 / 3.0 + r2 * p;
+        // atan r = r − r³/3 + r⁵/5 − … − r¹⁵/15, as r + r·r²·P(r²) with P of degree 6
+        // evaluated by Estrin's scheme (pairs, then r⁴ and r⁸): three multiply-add levels
+        // instead of Horner's six. The heading waits for the filter's quaternion and the next
+        // sample's filter step waits (in-order retirement) for the heading, so its latency,
+        // not its operation count, is what costs.
+        let r4 = r2 * r2;
+        let r8 = r4 * r4;
+        let p01 = -1.0 / 3.0 + r2 * (1.0 / 5.0);
+        let p23 = -1.0 / 7.0 + r2 * (1.0 / 9.0);
+        let p45 = -1.0 / 11.0 + r2 * (1.0 / 13.0);
+        let p6 = -1.0 / 15.0;
+        let p = (p01 + r4 * p23) + r8 * (p45 + r4 * p6);
         r + r * r2 * p
     } else {
         cross.atan2(dot)
@@ -176,7 +181,9 @@ impl HeadingTracker {
     }
 
     /// Advances to orientation `q` (body → earth) and returns the unwrapped heading, degrees.
-    #[inline]
+    /// Inlined always: it sits in the per-sample loop next to the filter step, and as a call it
+    /// spills the loop's registers every sample.
+    #[inline(always)]
     pub fn update(&mut self, q: &Quaternion) -> f64 {
         let cols = Columns::of(q);
         // The vector chosen at the previous sample, now.

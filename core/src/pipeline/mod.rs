@@ -5,6 +5,7 @@
 //! starting gyroscope offset and the initial orientation) are buffered; everything after streams
 //! through, and the heading kept for the report is decimated.
 
+mod lag;
 pub mod prefix;
 pub mod rest;
 mod run;

@@ -1,5 +1,6 @@
 //! The streaming loop behind [`super::analyze`].
 
+use super::lag::{DelayLine, Filtered};
 use super::prefix::{INIT_S, MIN_MOVING_FOR_MOUNTING_S, MovingGravity, PREFIX_MOVING_S, PrefixCollector, mean_of};
 use super::rest::GyroOffset;
 use super::{AnalysisConfig, AnalysisError, GyroBiasMode, Observer};
@@ -213,6 +214,8 @@ struct Processor {
     mounting_changes: Vec<MountingChange>,
     /// The filter restarts at the next sample (after a mounting change).
     reinitialise: bool,
+    /// Filtered samples on their way to heading and counters (see `lag.rs`: speed only).
+    lag: DelayLine,
 }
 
 /// A mounting re-decided during the stream.
@@ -275,6 +278,7 @@ impl Processor {
             mounting_watch: None,
             mounting_changes: Vec::new(),
             reinitialise: false,
+            lag: DelayLine::default(),
         })
     }
 
@@ -310,6 +314,9 @@ impl Processor {
                 self.process_corrected(r, r.gyr_dps, observer);
             }
         }
+        while let Some(f) = self.lag.pop() {
+            self.consume(&f, observer);
+        }
     }
 
     /// One sample with the run-time offset removed from `gyr` (sensor frame, °/s).
@@ -327,6 +334,7 @@ impl Processor {
             gyr_dps: self.mounting.to_body(gyr),
             mag_ut: s.mag_ut.map(|m| self.mounting.to_body(m)),
         };
+        let (mut break_heading, mut reset_counters) = (false, false);
         match self.prev_t {
             None => {
                 self.first_t = s.t_s;
@@ -339,8 +347,8 @@ impl Processor {
                     // The mounting changed: the orientation so far is about the wrong axis.
                     self.reinitialise = false;
                     self.filter.initialise(body.acc_g, body.mag_ut);
-                    self.heading.break_continuity();
-                    self.counters.reset();
+                    break_heading = true;
+                    reset_counters = true;
                 } else if dt > self.max_gap_s {
                     // Nothing is integrated across a gap: restart the filter from this sample's
                     // gravity (and field), keep the heading's value, reset turns in progress.
@@ -355,12 +363,10 @@ impl Processor {
                     });
                     self.segment_start = s.t_s;
                     self.filter.initialise(body.acc_g, body.mag_ut);
-                    self.heading.break_continuity();
-                    if self.ambulation.is_none() {
-                        // With ambulation on, the detector ends the segment at the gap and
-                        // the gate resets the counters at the next segment start, in order.
-                        self.counters.reset();
-                    }
+                    break_heading = true;
+                    // With ambulation on, the detector ends the segment at the gap and the gate
+                    // resets the counters at the next segment start, in order.
+                    reset_counters = self.ambulation.is_none();
                     if let Some(off) = &mut self.offset {
                         off.break_continuity();
                     }
@@ -373,16 +379,39 @@ impl Processor {
         }
         self.prev_t = Some(s.t_s);
         self.samples += 1;
-        let h = self.heading.update(&self.filter.quaternion());
-        observer.heading(s.t_s, h);
+        let filtered = Filtered {
+            t_s: s.t_s,
+            q: self.filter.quaternion(),
+            acc_g: body.acc_g,
+            gyr_dps: body.gyr_dps,
+            break_heading,
+            reset_counters,
+        };
+        if let Some(f) = self.lag.push(filtered) {
+            self.consume(&f, observer);
+        }
+    }
+
+    /// Heading, heading series, observer, walking detection and counters for one filtered
+    /// sample, [`LAG`](super::lag::LAG) samples behind the filter (in order; `flush` drains the rest).
+    #[inline(always)]
+    fn consume(&mut self, f: &Filtered, observer: &mut dyn Observer) {
+        if f.break_heading {
+            self.heading.break_continuity();
+        }
+        if f.reset_counters {
+            self.counters.reset();
+        }
+        let h = self.heading.update(&f.q);
+        observer.heading(f.t_s, h);
         let out = &mut self.heading_out;
-        while s.t_s >= out.t0_s + out.deg.len() as f64 * self.heading_period_s {
+        while f.t_s >= out.t0_s + out.deg.len() as f64 * self.heading_period_s {
             out.deg.push(h);
         }
         match &mut self.ambulation {
-            None => self.counters.push(s.t_s, h, &mut self.turns),
+            None => self.counters.push(f.t_s, h, &mut self.turns),
             Some(a) => {
-                a.push(s.t_s, body.acc_g, body.gyr_dps, h);
+                a.push(f.t_s, f.acc_g, f.gyr_dps, h);
                 while let Some(g) = a.pop() {
                     count_gated(&mut self.counters, &mut self.turns, g);
                 }
@@ -390,10 +419,6 @@ impl Processor {
         }
     }
 
-    /// Decides the mounting again from the movement seen so far (sensor frame) and, when it
-    /// differs, switches to it: the filter restarts at the next sample and turns in progress
-    /// are dropped, as at a gap. Ends the watch after [`PREFIX_MOVING_S`] of movement.
-    #[cold]
     fn redecide_mounting(&mut self, t_s: f64) {
         let Some(w) = &self.mounting_watch else {
             return;

@@ -106,14 +106,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             f.parse_mb_per_s, f.parse_msamples_per_s
         );
         for (name, v) in &f.stages_msamples_per_s {
-            println!("{name:<38} {v:>7.1} M samples/s");
+            println!("{name:<44} {v:>7.1} M samples/s");
         }
         for (name, c) in [
             ("analyze, reader on the same thread", &f.analyze_single_thread),
             ("analyze, reader on a second thread", &f.analyze_threaded_reader),
         ] {
             println!(
-                "{name:<38} {:>7.3} s, peak RSS {:.1} MB, {} turn events",
+                "{name:<44} {:>7.3} s, peak RSS {:.1} MB, {} turn events",
                 c.elapsed_s, c.peak_rss_mb, c.turns
             );
         }
@@ -205,7 +205,31 @@ fn stage_figures(mem: &[Sample]) -> Vec<(String, f64)> {
                 c.push(s.t_s, h.update(&q), &mut events);
             }
         });
-        out.push((format!("fusion {method} + heading + counters"), v));
+        out.push((format!("fusion {method} + heading + counters, in step"), v));
+        // As `analyze` runs them: heading and counters LAG samples behind the filter, so they
+        // overlap with its dependency chain (core/src/pipeline/lag.rs).
+        const LAG: usize = 8;
+        let mut events = Vec::new();
+        let v = time_per_sample(n, || {
+            let mut f = OrientationFilter::new(method, 0.03);
+            f.initialise(body[0].acc_g, body[0].mag_ut);
+            let mut h = HeadingTracker::new();
+            let mut c = TurnCounters::new(&CounterParams::default());
+            let mut ring = [(0.0, rotometer_core::orientation::Quaternion::IDENTITY); LAG];
+            for (i, s) in body.iter().enumerate() {
+                let q = f.update(s, dps_to_rad(s.gyr_dps), dt(i));
+                let slot = &mut ring[i % LAG];
+                if i >= LAG {
+                    c.push(slot.0, h.update(&slot.1), &mut events);
+                }
+                *slot = (s.t_s, q);
+            }
+            for i in n.saturating_sub(LAG)..n {
+                let (t, q) = ring[i % LAG];
+                c.push(t, h.update(&q), &mut events);
+            }
+        });
+        out.push((format!("fusion {method} + heading + counters, lag {LAG}"), v));
     }
     out
 }

@@ -31,7 +31,8 @@ pub struct Args {
     /// Print the figures as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Internal: run one analysis of FILE in this process and print its time and peak memory.
+    /// Internal: run one analysis of FILE in this process ("same" or "threaded" reader) and print
+    /// its time and peak memory; "parse" only reads FILE and prints the parse rate.
     #[arg(long, hide = true)]
     pub child: Option<String>,
 }
@@ -105,14 +106,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             f.parse_mb_per_s, f.parse_msamples_per_s
         );
         for (name, v) in &f.stages_msamples_per_s {
-            println!("{name:<38} {v:>7.1} M samples/s");
+            println!("{name:<44} {v:>7.1} M samples/s");
         }
         for (name, c) in [
             ("analyze, reader on the same thread", &f.analyze_single_thread),
             ("analyze, reader on a second thread", &f.analyze_threaded_reader),
         ] {
             println!(
-                "{name:<38} {:>7.3} s, peak RSS {:.1} MB, {} turn events",
+                "{name:<44} {:>7.3} s, peak RSS {:.1} MB, {} turn events",
                 c.elapsed_s, c.peak_rss_mb, c.turns
             );
         }
@@ -204,7 +205,31 @@ fn stage_figures(mem: &[Sample]) -> Vec<(String, f64)> {
                 c.push(s.t_s, h.update(&q), &mut events);
             }
         });
-        out.push((format!("fusion {method} + heading + counters"), v));
+        out.push((format!("fusion {method} + heading + counters, in step"), v));
+        // As `analyze` runs them: heading and counters LAG samples behind the filter, so they
+        // overlap with its dependency chain (core/src/pipeline/lag.rs).
+        const LAG: usize = 8;
+        let mut events = Vec::new();
+        let v = time_per_sample(n, || {
+            let mut f = OrientationFilter::new(method, 0.03);
+            f.initialise(body[0].acc_g, body[0].mag_ut);
+            let mut h = HeadingTracker::new();
+            let mut c = TurnCounters::new(&CounterParams::default());
+            let mut ring = [(0.0, rotometer_core::orientation::Quaternion::IDENTITY); LAG];
+            for (i, s) in body.iter().enumerate() {
+                let q = f.update(s, dps_to_rad(s.gyr_dps), dt(i));
+                let slot = &mut ring[i % LAG];
+                if i >= LAG {
+                    c.push(slot.0, h.update(&slot.1), &mut events);
+                }
+                *slot = (s.t_s, q);
+            }
+            for i in n.saturating_sub(LAG)..n {
+                let (t, q) = ring[i % LAG];
+                c.push(t, h.update(&q), &mut events);
+            }
+        });
+        out.push((format!("fusion {method} + heading + counters, lag {LAG}"), v));
     }
     out
 }
@@ -226,6 +251,27 @@ fn run_child(mode: &str, file: &Path) -> anyhow::Result<ChildFigures> {
 /// One whole analysis, as `rotometer analyze` runs it, then its peak resident memory.
 fn child(mode: &str, file: &Path) -> anyhow::Result<()> {
     let t = Instant::now();
+    if mode == "parse" {
+        // Parsing alone (for profiling the reader): `bench --child parse --file F`.
+        let mut src = open_recording(file)?;
+        let mut buf = Vec::with_capacity(8192);
+        let mut samples = 0u64;
+        loop {
+            buf.clear();
+            let n = src.read_block(&mut buf, 8192)?;
+            if n == 0 {
+                break;
+            }
+            samples += n as u64;
+        }
+        let elapsed_s = t.elapsed().as_secs_f64();
+        let mb = std::fs::metadata(file)?.len() as f64 / 1e6;
+        println!(
+            "{}",
+            serde_json::json!({"elapsed_s": elapsed_s, "samples": samples, "mb_per_s": mb / elapsed_s})
+        );
+        return Ok(());
+    }
     let src = open_recording(file)?;
     let config = rotometer_core::AnalysisConfig::default();
     let report = if mode == "threaded" {

@@ -80,7 +80,21 @@ pub struct Inspection {
 /// upload is refused with every problem listed before anything is registered. With
 /// `max_samples`, a longer file is refused as soon as it passes the limit.
 pub fn inspect(path: &Path, name: &str, max_samples: Option<u64>) -> Result<Inspection, ReadError> {
-    let mut src = open_source(path, name)?;
+    inspect_source(open_source(path, name)?, name, max_samples)
+}
+
+/// [`inspect`] over bytes arriving from a reader (an upload still streaming in).
+pub fn inspect_reader<R: std::io::Read + Send + 'static>(reader: R, name: &str) -> Result<Inspection, ReadError> {
+    let src = rotometer_core::formats::open_reader_with(
+        std::io::BufReader::with_capacity(1 << 16, reader),
+        name,
+        None,
+        &OpenOptions::default(),
+    )?;
+    inspect_source(src, name, None)
+}
+
+fn inspect_source(mut src: BoxedSource, name: &str, max_samples: Option<u64>) -> Result<Inspection, ReadError> {
     let mut block: Vec<Sample> = Vec::with_capacity(CHECK_BLOCK_SAMPLES);
     let mut samples = 0u64;
     let mut first_t = None;

@@ -59,11 +59,74 @@ pub fn client_digest(headers: &HeaderMap) -> ApiResult<Option<String>> {
 }
 
 /// Streams a stream of byte chunks into a staging file.
-pub async fn stage_stream<S, E>(state: &AppState, mut stream: S, expected_sha256: Option<&str>) -> ApiResult<Staged>
+pub async fn stage_stream<S, E>(state: &AppState, stream: S, expected_sha256: Option<&str>) -> ApiResult<Staged>
 where
     S: futures_util::Stream<Item = Result<bytes_like::Bytes, E>> + Unpin,
     E: std::fmt::Display,
 {
+    stage_stream_tee(state, stream, expected_sha256, None).await
+}
+
+/// Bytes of an upload handed to a blocking reader while they are staged (the full-file check
+/// runs alongside the transfer instead of after it). Bounded: a slow check slows the upload
+/// down rather than buffering it in memory.
+pub const TEE_CHUNKS: usize = 32;
+
+/// A `Read` over the chunks a [`stage_stream_tee`] sends; end of input when the sender is gone.
+#[derive(Debug)]
+pub struct ChannelReader {
+    rx: tokio::sync::mpsc::Receiver<bytes_like::Bytes>,
+    chunk: bytes_like::Bytes,
+    pos: usize,
+}
+
+impl ChannelReader {
+    /// A sender for [`stage_stream_tee`] and the reader that receives from it.
+    pub fn pair() -> (tokio::sync::mpsc::Sender<bytes_like::Bytes>, Self) {
+        let (tx, rx) = tokio::sync::mpsc::channel(TEE_CHUNKS);
+        (
+            tx,
+            Self {
+                rx,
+                chunk: bytes_like::Bytes::new(),
+                pos: 0,
+            },
+        )
+    }
+}
+
+impl std::io::Read for ChannelReader {
+    /// Blocks on the next chunk: call it from a blocking thread only.
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        while self.pos == self.chunk.len() {
+            match self.rx.blocking_recv() {
+                Some(c) => {
+                    self.chunk = c;
+                    self.pos = 0;
+                }
+                None => return Ok(0),
+            }
+        }
+        let n = buf.len().min(self.chunk.len() - self.pos);
+        buf[..n].copy_from_slice(&self.chunk[self.pos..self.pos + n]);
+        self.pos += n;
+        Ok(n)
+    }
+}
+
+/// [`stage_stream`] that also sends every chunk to `tee` (when given). A closed receiver (the
+/// check already stopped at a bad line) is not an error: staging goes on.
+pub async fn stage_stream_tee<S, E>(
+    state: &AppState,
+    mut stream: S,
+    expected_sha256: Option<&str>,
+    tee: Option<tokio::sync::mpsc::Sender<bytes_like::Bytes>>,
+) -> ApiResult<Staged>
+where
+    S: futures_util::Stream<Item = Result<bytes_like::Bytes, E>> + Unpin,
+    E: std::fmt::Display,
+{
+    let mut tee = tee;
     let limit = state.config.max_upload_bytes;
     let mut w = StagingWriter::new(state.store.staging_dir()).await?;
     loop {
@@ -89,9 +152,15 @@ where
                     return Err(too_large(limit));
                 }
                 w.write(&chunk).await?;
+                if let Some(t) = &tee
+                    && t.send(chunk).await.is_err()
+                {
+                    tee = None;
+                }
             }
         }
     }
+    drop(tee);
     let staged = w.finish().await?;
     if let Some(exp) = expected_sha256
         && exp != staged.sha256
@@ -122,9 +191,19 @@ where
 
 /// Streams a raw request body into a staging file.
 pub async fn stage_body(state: &AppState, headers: &HeaderMap, body: Body) -> ApiResult<Staged> {
+    stage_body_tee(state, headers, body, None).await
+}
+
+/// [`stage_body`] that also sends the bytes to `tee`.
+pub async fn stage_body_tee(
+    state: &AppState,
+    headers: &HeaderMap,
+    body: Body,
+    tee: Option<tokio::sync::mpsc::Sender<bytes_like::Bytes>>,
+) -> ApiResult<Staged> {
     check_declared_length(headers, state.config.max_upload_bytes)?;
     let digest = client_digest(headers)?;
-    stage_stream(state, body.into_data_stream(), digest.as_deref()).await
+    stage_stream_tee(state, body.into_data_stream(), digest.as_deref(), tee).await
 }
 
 /// Re-export so the signature above reads plainly.

@@ -143,6 +143,7 @@ async fn register(
     p: &str,
     opts: &AnalysisOptions,
     staged: Staged,
+    early_check: Option<EarlyCheck>,
 ) -> ApiResult<(StatusCode, Json<UploadResponse>)> {
     let duplicate = |rec: Recording, job: Option<Job>| {
         (
@@ -164,23 +165,29 @@ async fn register(
     }
 
     // Check the whole file before anything is registered.
-    let path = staged.path().to_path_buf();
-    let name = opts.file_name.clone().unwrap_or_else(|| "upload".to_string());
-    let permit = st
-        .jobs
-        .cpu
-        .clone()
-        .acquire_owned()
+    let check = match early_check {
+        Some(c) => c,
+        None => {
+            let path = staged.path().to_path_buf();
+            let name = opts.file_name.clone().unwrap_or_else(|| "upload".to_string());
+            let permit = st
+                .jobs
+                .cpu
+                .clone()
+                .acquire_owned()
+                .await
+                .map_err(|e| ApiError::Internal(e.into()))?;
+            tokio::task::spawn_blocking(move || {
+                let r = analysis::inspect(&path, &name, None);
+                drop(permit);
+                r
+            })
+        }
+    };
+    let inspection = check
         .await
-        .map_err(|e| ApiError::Internal(e.into()))?;
-    let inspection = tokio::task::spawn_blocking(move || {
-        let r = analysis::inspect(&path, &name, None);
-        drop(permit);
-        r
-    })
-    .await
-    .map_err(|e| ApiError::Internal(anyhow::anyhow!("upload check panicked: {e}")))?
-    .map_err(read_error)?;
+        .map_err(|e| ApiError::Internal(anyhow::anyhow!("upload check panicked: {e}")))?
+        .map_err(read_error)?;
 
     // The device: given, else the one whose serial the file reports.
     let device = match opts.device.as_deref() {
@@ -297,9 +304,19 @@ pub async fn upload_raw(
 ) -> ApiResult<(StatusCode, Json<UploadResponse>)> {
     participant_for_upload(&st, &auth, &study, &p).await?;
     build_config(&opts, None)?; // refuse bad options before receiving the body
-    let staged = crate::upload::stage_body(&st, &headers, body).await?;
-    register(&st, &auth, &study, &p, &opts, staged).await
+    // The full-file check reads the bytes as they arrive, so the upload is not answered one
+    // parse later than the transfer ends (it ran after staging before: 61 % of disk speed for
+    // a 24-h CSV, docs/server.md "Benchmark"). It takes no CPU permit: it is paced by the
+    // transfer, and a slow client must not hold one of the jobs' permits.
+    let (tx, reader) = crate::upload::ChannelReader::pair();
+    let name = opts.file_name.clone().unwrap_or_else(|| "upload".to_string());
+    let check = tokio::task::spawn_blocking(move || analysis::inspect_reader(reader, &name));
+    let staged = crate::upload::stage_body_tee(&st, &headers, body, Some(tx)).await?;
+    register(&st, &auth, &study, &p, &opts, staged, Some(check)).await
 }
+
+/// The check of an upload started while it streamed in.
+type EarlyCheck = tokio::task::JoinHandle<Result<analysis::Inspection, rotometer_core::error::ReadError>>;
 
 /// Uploads a recording as `multipart/form-data` (field `file`; the dashboard's form). Options
 /// are query parameters as for PUT; the file name defaults to the part's file name.
@@ -330,7 +347,7 @@ pub async fn upload_multipart(
             opts.file_name = field.file_name().map(str::to_string);
         }
         let staged = crate::upload::stage_stream(&st, field, digest.as_deref()).await?;
-        return register(&st, &auth, &study, &p, &opts, staged).await;
+        return register(&st, &auth, &study, &p, &opts, staged, None).await;
     }
     Err(ApiError::bad_request("the form has no 'file' field"))
 }

@@ -168,9 +168,12 @@ async fn a_session_becomes_a_profile_version_and_a_broken_one_fails_with_its_rea
     let detail = r.problem(422);
     assert!(detail.contains("bad.csv"), "{detail}");
     assert_eq!(r.json["issues"][0]["line"], line + 1, "{}", r.text);
-    // Bad options are refused before the body is read.
+    // Bad options are refused before the body is read. (A small body: the server answers
+    // without reading it and closes, so a client still writing megabytes may see a broken pipe
+    // instead of the answer — that race made this test flaky with the whole session.)
+    let head = good[..good.len().min(4096)].to_vec();
     assert!(
-        post_session(&c, &fx.device, good, "turns=0")
+        post_session(&c, &fx.device, head, "turns=0")
             .await
             .problem(400)
             .contains("turns")

@@ -91,11 +91,12 @@ async fn cwa_and_compressed_uploads_match_offline_analysis() {
     assert_same_report(&res, &offline);
     assert!(res["ambulation"].is_null(), "ambulation off: no walking summary");
 
-    // A wrong option value is refused before the body is read.
+    // A wrong option value is refused before the body is read (a small body, so that the early
+    // answer cannot race the client's writing into a broken pipe).
     let bad = c
         .put_bytes(
             &format!("{}?gyro_bias=sometimes", fx.upload_path(&fx.participant_a)),
-            cwa,
+            cwa[..4096].to_vec(),
         )
         .await;
     assert!(bad.problem(400).contains("gyro_bias"));

@@ -120,13 +120,12 @@ pub async fn stage_stream_tee<S, E>(
     state: &AppState,
     mut stream: S,
     expected_sha256: Option<&str>,
-    tee: Option<tokio::sync::mpsc::Sender<bytes_like::Bytes>>,
+    mut tee: Option<tokio::sync::mpsc::Sender<bytes_like::Bytes>>,
 ) -> ApiResult<Staged>
 where
     S: futures_util::Stream<Item = Result<bytes_like::Bytes, E>> + Unpin,
     E: std::fmt::Display,
 {
-    let mut tee = tee;
     let limit = state.config.max_upload_bytes;
     let mut w = StagingWriter::new(state.store.staging_dir()).await?;
     loop {

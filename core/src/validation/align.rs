@@ -277,6 +277,22 @@ mod tests {
     use crate::counter::CounterParams;
     use crate::validation::path::{PathElement, ReferencePath};
 
+    /// A leg of `d` s (no angle) or a turn of `a` degrees taking `d` s.
+    fn el(d: f64, a: Option<f64>) -> PathElement {
+        match a {
+            None => PathElement::Leg {
+                duration_s: Some(d),
+                distance_m: None,
+                label: None,
+            },
+            Some(a) => PathElement::Turn {
+                angle_deg: a,
+                duration_s: Some(d),
+                label: None,
+            },
+        }
+    }
+
     #[test]
     fn turn_rate_of_a_ramp_is_its_slope_everywhere() {
         // 30 °/s at 5 Hz: 6° per sample.
@@ -290,18 +306,6 @@ mod tests {
     /// the 15 minutes) does not pull the turn-rate alignment off its turns.
     #[test]
     fn turn_rate_alignment_ignores_slow_drift() {
-        let el = |d: f64, a: Option<f64>| match a {
-            None => PathElement::Leg {
-                duration_s: Some(d),
-                distance_m: None,
-                label: None,
-            },
-            Some(a) => PathElement::Turn {
-                angle_deg: a,
-                duration_s: Some(d),
-                label: None,
-            },
-        };
         let mut elements = Vec::new();
         for k in 0..30 {
             elements.push(el(25.0, None));
@@ -357,18 +361,6 @@ mod tests {
     /// time mapping.
     #[test]
     fn alignment_recovers_a_slower_walk() {
-        let el = |d: f64, a: Option<f64>| match a {
-            None => PathElement::Leg {
-                duration_s: Some(d),
-                distance_m: None,
-                label: None,
-            },
-            Some(a) => PathElement::Turn {
-                angle_deg: a,
-                duration_s: Some(d),
-                label: None,
-            },
-        };
         let reference = ReferencePath {
             schema_version: 1,
             name: "r".into(),

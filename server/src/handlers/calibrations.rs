@@ -164,23 +164,9 @@ pub async fn create(
     }
     let staged = crate::upload::stage_body(&st, &headers, body).await?;
     // Check the whole file before anything is stored or queued, as for recordings.
-    let path = staged.path().to_path_buf();
     let name = q.file_name.clone().unwrap_or_else(|| "session".to_string());
-    let permit = st
-        .jobs
-        .cpu
-        .clone()
-        .acquire_owned()
-        .await
-        .map_err(|e| ApiError::Internal(e.into()))?;
-    let inspection = tokio::task::spawn_blocking(move || {
-        let r = crate::analysis::inspect(&path, &name, Some(crate::analysis::MAX_SESSION_SAMPLES));
-        drop(permit);
-        r
-    })
-    .await
-    .map_err(|e| ApiError::Internal(anyhow::anyhow!("session check panicked: {e}")))?
-    .map_err(super::recordings::read_error)?;
+    let inspection =
+        super::recordings::check_staged(&st, &staged, name, Some(crate::analysis::MAX_SESSION_SAMPLES)).await?;
     if let Some(id) = inspection.device_serial.as_deref()
         && id != dev.serial
     {

@@ -165,29 +165,13 @@ async fn register(
     }
 
     // Check the whole file before anything is registered.
-    let check = match early_check {
-        Some(c) => c,
+    let inspection = match early_check {
+        Some(c) => join_check(c).await?,
         None => {
-            let path = staged.path().to_path_buf();
             let name = opts.file_name.clone().unwrap_or_else(|| "upload".to_string());
-            let permit = st
-                .jobs
-                .cpu
-                .clone()
-                .acquire_owned()
-                .await
-                .map_err(|e| ApiError::Internal(e.into()))?;
-            tokio::task::spawn_blocking(move || {
-                let r = analysis::inspect(&path, &name, None);
-                drop(permit);
-                r
-            })
+            check_staged(st, &staged, name, None).await?
         }
     };
-    let inspection = check
-        .await
-        .map_err(|e| ApiError::Internal(anyhow::anyhow!("upload check panicked: {e}")))?
-        .map_err(read_error)?;
 
     // The device: given, else the one whose serial the file reports.
     let device = match opts.device.as_deref() {
@@ -316,7 +300,40 @@ pub async fn upload_raw(
 }
 
 /// The check of an upload started while it streamed in.
-type EarlyCheck = tokio::task::JoinHandle<Result<analysis::Inspection, rotometer_core::error::ReadError>>;
+type EarlyCheck = tokio::task::JoinHandle<Result<analysis::Inspection, ReadError>>;
+
+/// Checks a staged file (the whole file is read) on a blocking thread, under one of the jobs'
+/// CPU permits; `max_samples` as for [`analysis::inspect`]. Shared by recording and
+/// calibration-session uploads.
+pub async fn check_staged(
+    st: &AppState,
+    staged: &Staged,
+    name: String,
+    max_samples: Option<u64>,
+) -> ApiResult<analysis::Inspection> {
+    let path = staged.path().to_path_buf();
+    let permit = st
+        .jobs
+        .cpu
+        .clone()
+        .acquire_owned()
+        .await
+        .map_err(|e| ApiError::Internal(e.into()))?;
+    join_check(tokio::task::spawn_blocking(move || {
+        let r = analysis::inspect(&path, &name, max_samples);
+        drop(permit);
+        r
+    }))
+    .await
+}
+
+/// Waits for a file check; a rejected file becomes 422 with its issues.
+async fn join_check(check: EarlyCheck) -> ApiResult<analysis::Inspection> {
+    check
+        .await
+        .map_err(|e| ApiError::Internal(anyhow::anyhow!("upload check panicked: {e}")))?
+        .map_err(read_error)
+}
 
 /// Uploads a recording as `multipart/form-data` (field `file`; the dashboard's form). Options
 /// are query parameters as for PUT; the file name defaults to the part's file name.

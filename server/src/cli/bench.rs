@@ -65,17 +65,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     // Parse only.
     let t = Instant::now();
-    let mut src = open_recording(&args.file)?;
-    let mut buf = Vec::with_capacity(8192);
-    let mut samples = 0u64;
-    loop {
-        buf.clear();
-        let n = src.read_block(&mut buf, 8192)?;
-        if n == 0 {
-            break;
-        }
-        samples += n as u64;
-    }
+    let samples = read_through(&args.file)?;
     let parse_s = t.elapsed().as_secs_f64();
 
     // In-memory stages on the first samples.
@@ -248,22 +238,27 @@ fn run_child(mode: &str, file: &Path) -> anyhow::Result<ChildFigures> {
     Ok(serde_json::from_slice(&out.stdout)?)
 }
 
+/// Reads a recording to its end and counts its samples (the parse-only figure).
+fn read_through(file: &Path) -> anyhow::Result<u64> {
+    let mut src = open_recording(file)?;
+    let mut buf = Vec::with_capacity(8192);
+    let mut samples = 0u64;
+    loop {
+        buf.clear();
+        let n = src.read_block(&mut buf, 8192)?;
+        if n == 0 {
+            return Ok(samples);
+        }
+        samples += n as u64;
+    }
+}
+
 /// One whole analysis, as `rotometer analyze` runs it, then its peak resident memory.
 fn child(mode: &str, file: &Path) -> anyhow::Result<()> {
     let t = Instant::now();
     if mode == "parse" {
         // Parsing alone (for profiling the reader): `bench --child parse --file F`.
-        let mut src = open_recording(file)?;
-        let mut buf = Vec::with_capacity(8192);
-        let mut samples = 0u64;
-        loop {
-            buf.clear();
-            let n = src.read_block(&mut buf, 8192)?;
-            if n == 0 {
-                break;
-            }
-            samples += n as u64;
-        }
+        let samples = read_through(file)?;
         let elapsed_s = t.elapsed().as_secs_f64();
         let mb = std::fs::metadata(file)?.len() as f64 / 1e6;
         println!(

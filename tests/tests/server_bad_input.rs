@@ -146,9 +146,34 @@ async fn bad_input_is_refused_cleanly() {
         "gyroscope": {"k": [[1.0,0.0,0.0],[0.0,1.0,0.0],[0.0,0.0,1.0]], "b": [0.0,0.0,0.0]}});
     c.post(&cal, singular).await.problem(422);
 
-    // Still serving, and a good upload still works.
+    // The dashboard's multipart form gets the same full-file check (run while the part streams
+    // in): a bad value is refused with its line, nothing is left behind.
+    let form = |bytes: Vec<u8>| {
+        reqwest::multipart::Form::new().part("file", reqwest::multipart::Part::bytes(bytes).file_name("form.csv"))
+    };
+    let text = String::from_utf8(canonical_csv(2.0, 50.0, 0.0, 4)).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    lines[7] = lines[7].replacen("0.0000", "1e999", 1);
+    let r = c
+        .send(
+            c.http
+                .post(c.url(&up))
+                .multipart(form((lines.join("\n") + "\n").into_bytes())),
+        )
+        .await;
+    r.problem(422);
+    assert_eq!(r.json["issues"][0]["line"], 8, "{}", r.text);
+    assert_eq!(recordings().await, 0);
+    no_files_left(&server.data_dir);
+
+    // Still serving, and a good upload still works — by form, then the same bytes by PUT are
+    // the same recording.
     assert_eq!(c.get("/healthz").await.status, 200);
-    let r = c.put_bytes(&up, good).await;
+    let r = c.send(c.http.post(c.url(&up)).multipart(form(good.clone()))).await;
     assert_eq!(r.status, 201, "{}", r.text);
+    let by_form = r.json["recording"]["id"].clone();
+    let r = c.put_bytes(&up, good).await;
+    assert_eq!(r.status, 200, "{}", r.text);
+    assert_eq!(r.json["recording"]["id"], by_form);
     assert_eq!(recordings().await, 1);
 }

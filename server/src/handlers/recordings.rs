@@ -363,8 +363,12 @@ pub async fn upload_multipart(
         if opts.file_name.is_none() {
             opts.file_name = field.file_name().map(str::to_string);
         }
-        let staged = crate::upload::stage_stream(&st, field, digest.as_deref()).await?;
-        return register(&st, &auth, &study, &p, &opts, staged, None).await;
+        // As for PUT: the full-file check reads the part's bytes while they are staged.
+        let (tx, reader) = crate::upload::ChannelReader::pair();
+        let name = opts.file_name.clone().unwrap_or_else(|| "upload".to_string());
+        let check = tokio::task::spawn_blocking(move || analysis::inspect_reader(reader, &name));
+        let staged = crate::upload::stage_stream_tee(&st, field, digest.as_deref(), Some(tx)).await?;
+        return register(&st, &auth, &study, &p, &opts, staged, Some(check)).await;
     }
     Err(ApiError::bad_request("the form has no 'file' field"))
 }

@@ -209,7 +209,8 @@ impl Madgwick {
     /// IMU update: gyroscope (rad/s) and accelerometer (any unit; only its direction is used).
     /// An accelerometer sample of zero or non-finite norm skips the correction (the gyroscope
     /// is still integrated).
-    #[inline]
+    /// Always inlined (see `OrientationFilter::update`).
+    #[inline(always)]
     pub fn update_imu(&mut self, gyr_rad_s: Vec3, acc: Vec3, dt_s: f64) {
         let (r, n2, k) = self.state();
         let (p, pp) = Self::predict(&r, k, gyr_rad_s, dt_s);
@@ -234,7 +235,7 @@ impl Madgwick {
     /// MARG update: gyroscope (rad/s), accelerometer and magnetometer (directions only).
     /// Falls back to the IMU update when the magnetometer norm is zero or not finite; skips
     /// the correction altogether when the accelerometer norm is.
-    #[inline]
+    #[inline(always)]
     pub fn update_marg(&mut self, gyr_rad_s: Vec3, acc: Vec3, mag: Vec3, dt_s: f64) {
         let (Some(an), Some(mm)) = (norm3(acc), norm2_3(mag)) else {
             self.update_imu(gyr_rad_s, acc, dt_s);

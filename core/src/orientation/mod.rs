@@ -233,18 +233,24 @@ impl OrientationFilter {
     }
 
     /// One update; returns the new orientation.
-    #[inline]
+    ///
+    /// Always inlined, with [`Madgwick::update_imu`]/`update_marg`: as calls, their inputs and
+    /// the new quaternion went through memory written in one grouping of 8- and 16-byte stores
+    /// and read back in another, and each such load waited for the stores to retire (`perf
+    /// annotate` of `rotometer bench`: ~9 % of the filter's time on the input loads, ~12 % on
+    /// reading the quaternion back).
+    #[inline(always)]
     pub fn update(&mut self, s: &Sample, gyr_rad_s: Vec3, dt_s: f64) -> Quaternion {
-        match self.method {
-            Method::Imu | Method::Raw => self.filter.update_imu(gyr_rad_s, s.acc_g, dt_s),
-            Method::Marg => match s.mag_ut {
-                Some(m) => self.filter.update_marg(gyr_rad_s, s.acc_g, m, dt_s),
-                None => self.filter.update_imu(gyr_rad_s, s.acc_g, dt_s),
-            },
-            Method::Mag => match s.mag_ut {
-                Some(m) => self.filter.update_marg([0.0; 3], s.acc_g, m, dt_s),
-                None => self.filter.update_imu([0.0; 3], s.acc_g, dt_s),
-            },
+        // MAG: the gyroscope forced to zero. One call site per update kind, so both inline
+        // here once (see `Madgwick::update_imu`).
+        let gyr = if self.method == Method::Mag {
+            [0.0; 3]
+        } else {
+            gyr_rad_s
+        };
+        match (self.method, s.mag_ut) {
+            (Method::Marg | Method::Mag, Some(m)) => self.filter.update_marg(gyr, s.acc_g, m, dt_s),
+            _ => self.filter.update_imu(gyr, s.acc_g, dt_s),
         }
         self.filter.q
     }

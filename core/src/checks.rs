@@ -31,20 +31,19 @@ pub struct PlausibilityCheck {
     acc_norm_sum: f64,
     acc_norm_sq_sum: f64,
     gyr_max_abs_dps: f64,
-    /// Samples with a magnetometer reading (for the span).
-    mag_seen: u64,
-    /// Of those, the ones in the norm mean.
+    /// Sampled samples with a magnetometer reading (norm mean and per-axis span).
     mag_n: u64,
     mag_norm_sum: f64,
     mag_min: [f64; 3],
     mag_max: [f64; 3],
 }
 
-/// The norm statistics (accelerometer mean and SD, magnetometer mean) use every
-/// `NORM_STRIDE`-th sample: they are means over minutes to days of data, which a quarter of
-/// the samples gives to well within the checks' margins, and the two square roots per sample
-/// were ~6 % of a whole-day analysis (`perf` on `rotometer bench`). Extremes (largest |gyro|,
-/// magnetometer span) need every sample and stay exact.
+/// The norm statistics (accelerometer mean and SD, magnetometer mean and per-axis span) use
+/// every `NORM_STRIDE`-th sample: they are means over minutes to days of data (the span only
+/// illustrates the warning), which a quarter of the samples gives to well within the checks'
+/// margins, and the two square roots and six min/max per sample were ~6 % of a whole-day
+/// analysis (`perf` on `rotometer bench`). The largest |gyro|, which decides the rad/s check
+/// from a few fast turns, sees every sample.
 const NORM_STRIDE: u64 = 4;
 
 impl PlausibilityCheck {
@@ -64,16 +63,13 @@ impl PlausibilityCheck {
                 self.gyr_max_abs_dps = g;
             }
         }
-        if let Some(m) = s.mag_ut {
-            if self.mag_seen == 0 {
+        if sampled && let Some(m) = s.mag_ut {
+            if self.mag_n == 0 {
                 self.mag_min = m;
                 self.mag_max = m;
             }
-            self.mag_seen += 1;
-            if sampled {
-                self.mag_n += 1;
-                self.mag_norm_sum += norm(m);
-            }
+            self.mag_n += 1;
+            self.mag_norm_sum += norm(m);
             for i in 0..3 {
                 self.mag_min[i] = self.mag_min[i].min(m[i]);
                 self.mag_max[i] = self.mag_max[i].max(m[i]);
@@ -185,7 +181,7 @@ mod tests {
         c
     }
 
-    /// The norm means use every `NORM_STRIDE`-th sample; the extremes still see every sample.
+    /// The norm statistics use every `NORM_STRIDE`-th sample; the largest |gyro| sees every one.
     #[test]
     fn extremes_see_every_sample_and_norms_a_stride() {
         let mut c = PlausibilityCheck::default();
@@ -194,11 +190,21 @@ mod tests {
                 t_s: i as f64,
                 acc_g: [0.0, 0.0, if i % NORM_STRIDE == 0 { 1.0 } else { 3.0 }],
                 gyr_dps: [0.0, if i == 2 { -250.0 } else { 1.0 }, 0.0],
-                mag_ut: Some([if i == 3 { 70.0 } else { 40.0 }, 0.0, 0.0]),
+                mag_ut: Some([
+                    if i == 3 {
+                        70.0
+                    } else if i == 4 {
+                        55.0
+                    } else {
+                        40.0
+                    },
+                    0.0,
+                    0.0,
+                ]),
             });
         }
         assert_eq!(c.gyr_max_abs_dps, 250.0);
-        assert_eq!(c.mag_max[0] - c.mag_min[0], 30.0);
+        assert_eq!(c.mag_max[0] - c.mag_min[0], 15.0, "span of samples 0 and 4");
         assert_eq!((c.n, c.mag_n), (2, 2));
         assert_eq!(c.mean_acc_norm_g(), 1.0);
     }

@@ -98,6 +98,9 @@ impl RestDetector {
 pub struct GyroOffset {
     pub current_dps: Vec3,
     pub initial_dps: Vec3,
+    /// Largest `|current_dps|` so far (kept here, where the offset changes once per rest
+    /// window, rather than taken per sample: a square root per sample for a summary figure).
+    pub max_norm_dps: f64,
     /// Rest windows that contributed.
     windows: u64,
     detector: RestDetector,
@@ -110,6 +113,7 @@ impl GyroOffset {
         Self {
             current_dps: v,
             initial_dps: v,
+            max_norm_dps: norm(v),
             windows: n,
             detector: RestDetector::default(),
         }
@@ -139,6 +143,7 @@ impl GyroOffset {
                     self.current_dps[i] += (m[i] - c[i]) * k;
                 }
             }
+            self.max_norm_dps = self.max_norm_dps.max(norm(self.current_dps));
         }
     }
 }

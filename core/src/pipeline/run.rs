@@ -189,7 +189,6 @@ struct Processor {
     /// Mode "track": the interpolating tracker (delays samples by its look-ahead).
     tracker: Option<GyroBiasTracker>,
     released: Vec<Sample>,
-    max_drift_dps: f64,
     bias_mode: GyroBiasMode,
     max_gap_s: f64,
     prev_t: Option<f64>,
@@ -257,7 +256,6 @@ impl Processor {
             tracker: (bias_mode == GyroBiasMode::Track)
                 .then(|| GyroBiasTracker::new(TRACKER_PARAMS, initial_offset.map(|o| o.0).unwrap_or([0.0; 3]))),
             released: Vec::new(),
-            max_drift_dps: 0.0,
             bias_mode,
             max_gap_s: config.max_gap_s,
             prev_t: None,
@@ -300,7 +298,6 @@ impl Processor {
             for (g, o) in gyr.iter_mut().zip(off.current_dps) {
                 *g -= o;
             }
-            self.max_drift_dps = self.max_drift_dps.max(crate::sample::norm(off.current_dps));
         }
         self.process_corrected(s, gyr, observer);
     }
@@ -530,7 +527,7 @@ impl Processor {
                 magnetometer_passed: p.magnetometer_passed(),
             });
         let (initial_dps, rest_periods, max_drift_dps) = match (&self.offset, &self.tracker) {
-            (Some(o), _) => (o.initial_dps, o.rest_windows(), self.max_drift_dps),
+            (Some(o), _) => (o.initial_dps, o.rest_windows(), o.max_norm_dps),
             (None, Some(t)) => {
                 let s = t.summary();
                 (t.initial_dps(), s.estimates, s.max_drift_dps)

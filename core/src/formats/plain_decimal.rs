@@ -13,7 +13,14 @@
 //! SWAR — eight bytes per `u64` — both per field (digit counting and Lemire's 8-digit
 //! conversion; its chain from one field's end to the next field's start is longer than the byte
 //! loop's) and per line (bit maps of `,` `.` `-`, then fields by bit tricks; ~2× the
-//! instructions of the byte loop).
+//! instructions of the byte loop). Also real SIMD through the safe `wide` crate (session 3):
+//! five 16-byte compares + `movemask` give the line's `,` `.` `-` `\n` and digit masks, the
+//! field ends and dots come out of the masks, and each field's integer and fraction parts are
+//! converted branch-free by Lemire's method from 8-byte loads — every field independent of the
+//! previous one's length. Bit-identical (proptests against this loop), but the parse alone took
+//! 0.87–1.10 s against this loop's 0.62–0.68 s on the bench day, alternating runs: ~110
+//! instructions per field (u128 mask arithmetic, length checks) against the loop's ~8 per byte,
+//! whose branches the predictor learns per column. Not kept.
 //!
 //! Anything else — exponents, `+`, blanks, `inf`, empty or malformed fields, a wrong number of
 //! fields, a line cut by the end of the read buffer — makes [`plain_line`] return `None`, and

@@ -57,6 +57,12 @@ def rss_kib(pid, key):
                 return int(line.split()[1])
     return -1
 
+def cpu_s(pid):
+    """User + system CPU seconds of process `pid` so far (all its threads)."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
 def wait_job(api, job, timeout=3600):
     t0 = time.time()
     while True:
@@ -106,12 +112,17 @@ def main():
         copy_s = time.time() - t
         os.remove(os.path.join(tmp, "copy.tmp"))
         base_rss = rss_kib(srv.pid, "VmRSS")
+        cpu0, kids0 = cpu_s(srv.pid), os.times()
         t = time.time()
         # curl streams the file from disk (Python's http.client would be the bottleneck).
         out = subprocess.run(["curl", "-sS", "-T", big, "-H", f"Authorization: Bearer {token}",
                               f"{base}/api/v1/studies/{sid}/participants/{p0['id']}/recordings?method=imu",
                               "-w", "\n%{http_code}"], check=True, capture_output=True, text=True).stdout
         up_s = time.time() - t
+        # CPU used during the upload: the server's (all threads) and curl's.
+        srv_cpu = cpu_s(srv.pid) - cpu0
+        kids1 = os.times()
+        curl_cpu = (kids1.children_user - kids0.children_user) + (kids1.children_system - kids0.children_system)
         body, code = out.rsplit("\n", 1)
         s, up = int(code), json.loads(body)
         assert s == 201, (s, up)
@@ -124,6 +135,7 @@ def main():
         offline_s = time.time() - t
         print(f"upload: {size/1e6:.0f} MB ({a.hours:g} h at 50 Hz) in {up_s:.2f} s = {size/1e6/up_s:.0f} MB/s "
               f"(includes the full-file check); server RSS before {base_rss/1024:.0f} MiB, peak during upload {upload_peak/1024:.0f} MiB")
+        print(f"upload CPU: server {srv_cpu:.2f} s, curl {curl_cpu:.2f} s in {up_s:.2f} s of wall time on {os.cpu_count()} cores")
         print(f"disk reference: read + copy + SHA-256 + fsync of the same file in {copy_s:.2f} s = {size/1e6/copy_s:.0f} MB/s")
         print(f"job: {job_s:.2f} s after the upload answered (offline analyze of the same file: {offline_s:.2f} s); "
               f"server peak RSS including the job {job_peak/1024:.0f} MiB; (file generation {gen_s:.0f} s)")

@@ -58,19 +58,13 @@ pub fn client_digest(headers: &HeaderMap) -> ApiResult<Option<String>> {
     }
 }
 
-/// Streams a stream of byte chunks into a staging file.
-pub async fn stage_stream<S, E>(state: &AppState, stream: S, expected_sha256: Option<&str>) -> ApiResult<Staged>
-where
-    S: futures_util::Stream<Item = Result<bytes_like::Bytes, E>> + Unpin,
-    E: std::fmt::Display,
-{
-    stage_stream_tee(state, stream, expected_sha256, None).await
-}
-
 /// Bytes of an upload handed to a blocking reader while they are staged (the full-file check
 /// runs alongside the transfer instead of after it). Bounded: a slow check slows the upload
 /// down rather than buffering it in memory.
 pub const TEE_CHUNKS: usize = 32;
+
+/// Where [`stage_stream_tee`] sends the chunks it stages (the sender of a [`ChannelReader`]).
+pub type Tee = tokio::sync::mpsc::Sender<bytes_like::Bytes>;
 
 /// A `Read` over the chunks a [`stage_stream_tee`] sends; end of input when the sender is gone.
 #[derive(Debug)]
@@ -82,7 +76,7 @@ pub struct ChannelReader {
 
 impl ChannelReader {
     /// A sender for [`stage_stream_tee`] and the reader that receives from it.
-    pub fn pair() -> (tokio::sync::mpsc::Sender<bytes_like::Bytes>, Self) {
+    pub fn pair() -> (Tee, Self) {
         let (tx, rx) = tokio::sync::mpsc::channel(TEE_CHUNKS);
         (
             tx,
@@ -114,13 +108,14 @@ impl std::io::Read for ChannelReader {
     }
 }
 
-/// [`stage_stream`] that also sends every chunk to `tee` (when given). A closed receiver (the
-/// check already stopped at a bad line) is not an error: staging goes on.
+/// Streams a stream of byte chunks into a staging file, and sends every chunk to `tee` (when
+/// given). A closed receiver (the check already stopped at a bad line) is not an error:
+/// staging goes on.
 pub async fn stage_stream_tee<S, E>(
     state: &AppState,
     mut stream: S,
     expected_sha256: Option<&str>,
-    mut tee: Option<tokio::sync::mpsc::Sender<bytes_like::Bytes>>,
+    mut tee: Option<Tee>,
 ) -> ApiResult<Staged>
 where
     S: futures_util::Stream<Item = Result<bytes_like::Bytes, E>> + Unpin,
@@ -194,12 +189,7 @@ pub async fn stage_body(state: &AppState, headers: &HeaderMap, body: Body) -> Ap
 }
 
 /// [`stage_body`] that also sends the bytes to `tee`.
-pub async fn stage_body_tee(
-    state: &AppState,
-    headers: &HeaderMap,
-    body: Body,
-    tee: Option<tokio::sync::mpsc::Sender<bytes_like::Bytes>>,
-) -> ApiResult<Staged> {
+pub async fn stage_body_tee(state: &AppState, headers: &HeaderMap, body: Body, tee: Option<Tee>) -> ApiResult<Staged> {
     check_declared_length(headers, state.config.max_upload_bytes)?;
     let digest = client_digest(headers)?;
     stage_stream_tee(state, body.into_data_stream(), digest.as_deref(), tee).await

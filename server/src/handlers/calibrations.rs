@@ -164,9 +164,15 @@ pub async fn create(
     }
     let staged = crate::upload::stage_body(&st, &headers, body).await?;
     // Check the whole file before anything is stored or queued, as for recordings.
+    // After staging, under a CPU permit: a session is minutes of data, the check is short.
+    let path = staged.path().to_path_buf();
     let name = q.file_name.clone().unwrap_or_else(|| "session".to_string());
-    let inspection =
-        super::recordings::check_staged(&st, &staged, name, Some(crate::analysis::MAX_SESSION_SAMPLES)).await?;
+    let inspection = crate::jobs::on_cpu(&st, move || {
+        crate::analysis::inspect(&path, &name, Some(crate::analysis::MAX_SESSION_SAMPLES))
+    })
+    .await
+    .map_err(ApiError::Internal)?
+    .map_err(super::recordings::read_error)?;
     if let Some(id) = inspection.device_serial.as_deref()
         && id != dev.serial
     {

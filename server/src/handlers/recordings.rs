@@ -143,7 +143,7 @@ async fn register(
     p: &str,
     opts: &AnalysisOptions,
     staged: Staged,
-    early_check: Option<EarlyCheck>,
+    check: EarlyCheck,
 ) -> ApiResult<(StatusCode, Json<UploadResponse>)> {
     let duplicate = |rec: Recording, job: Option<Job>| {
         (
@@ -165,13 +165,7 @@ async fn register(
     }
 
     // Check the whole file before anything is registered.
-    let inspection = match early_check {
-        Some(c) => join_check(c).await?,
-        None => {
-            let name = opts.file_name.clone().unwrap_or_else(|| "upload".to_string());
-            check_staged(st, &staged, name, None).await?
-        }
-    };
+    let inspection = join_check(check).await?;
 
     // The device: given, else the one whose serial the file reports.
     let device = match opts.device.as_deref() {
@@ -292,39 +286,23 @@ pub async fn upload_raw(
     // parse later than the transfer ends (it ran after staging before: 61 % of disk speed for
     // a 24-h CSV, docs/server.md "Benchmark"). It takes no CPU permit: it is paced by the
     // transfer, and a slow client must not hold one of the jobs' permits.
-    let (tx, reader) = crate::upload::ChannelReader::pair();
-    let name = opts.file_name.clone().unwrap_or_else(|| "upload".to_string());
-    let check = tokio::task::spawn_blocking(move || analysis::inspect_reader(reader, &name));
+    let (tx, check) = start_check(&opts);
     let staged = crate::upload::stage_body_tee(&st, &headers, body, Some(tx)).await?;
-    register(&st, &auth, &study, &p, &opts, staged, Some(check)).await
+    register(&st, &auth, &study, &p, &opts, staged, check).await
 }
 
 /// The check of an upload started while it streamed in.
 type EarlyCheck = tokio::task::JoinHandle<Result<analysis::Inspection, ReadError>>;
 
-/// Checks a staged file (the whole file is read) on a blocking thread, under one of the jobs'
-/// CPU permits; `max_samples` as for [`analysis::inspect`]. Shared by recording and
-/// calibration-session uploads.
-pub async fn check_staged(
-    st: &AppState,
-    staged: &Staged,
-    name: String,
-    max_samples: Option<u64>,
-) -> ApiResult<analysis::Inspection> {
-    let path = staged.path().to_path_buf();
-    let permit = st
-        .jobs
-        .cpu
-        .clone()
-        .acquire_owned()
-        .await
-        .map_err(|e| ApiError::Internal(e.into()))?;
-    join_check(tokio::task::spawn_blocking(move || {
-        let r = analysis::inspect(&path, &name, max_samples);
-        drop(permit);
-        r
-    }))
-    .await
+/// Starts the full-file check of a recording upload on a blocking thread; it reads the bytes
+/// given to the returned sender (pass it to the staging as its tee) until the sender is gone.
+fn start_check(opts: &AnalysisOptions) -> (crate::upload::Tee, EarlyCheck) {
+    let (tx, reader) = crate::upload::ChannelReader::pair();
+    let name = opts.file_name.clone().unwrap_or_else(|| "upload".to_string());
+    (
+        tx,
+        tokio::task::spawn_blocking(move || analysis::inspect_reader(reader, &name)),
+    )
 }
 
 /// Waits for a file check; a rejected file becomes 422 with its issues.
@@ -364,11 +342,9 @@ pub async fn upload_multipart(
             opts.file_name = field.file_name().map(str::to_string);
         }
         // As for PUT: the full-file check reads the part's bytes while they are staged.
-        let (tx, reader) = crate::upload::ChannelReader::pair();
-        let name = opts.file_name.clone().unwrap_or_else(|| "upload".to_string());
-        let check = tokio::task::spawn_blocking(move || analysis::inspect_reader(reader, &name));
+        let (tx, check) = start_check(&opts);
         let staged = crate::upload::stage_stream_tee(&st, field, digest.as_deref(), Some(tx)).await?;
-        return register(&st, &auth, &study, &p, &opts, staged, Some(check)).await;
+        return register(&st, &auth, &study, &p, &opts, staged, check).await;
     }
     Err(ApiError::bad_request("the form has no 'file' field"))
 }

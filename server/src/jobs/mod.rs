@@ -206,21 +206,26 @@ async fn execute(state: &AppState, owner: &str, job: &Job, progress: Progress) -
     }
 }
 
-/// Runs CPU-bound `f` on the blocking pool once a CPU slot is free.
+/// Runs CPU-bound `f` on the blocking pool once a CPU slot is free (a job's analysis, an
+/// upload's check). The slot is held by the task itself, so it stays taken until `f` returns
+/// even when the caller stops waiting.
+pub async fn on_cpu<T: Send + 'static>(state: &AppState, f: impl FnOnce() -> T + Send + 'static) -> anyhow::Result<T> {
+    let permit = state.jobs.cpu.clone().acquire_owned().await?;
+    tokio::task::spawn_blocking(move || {
+        let out = f();
+        drop(permit);
+        out
+    })
+    .await
+    .map_err(|e| anyhow::anyhow!("CPU task panicked: {e}"))
+}
+
+/// [`on_cpu`] for a job: trouble running it is transient (retried).
 pub async fn run_cpu<T: Send + 'static>(
     state: &AppState,
     f: impl FnOnce() -> T + Send + 'static,
 ) -> Result<T, JobError> {
-    let _permit = state
-        .jobs
-        .cpu
-        .clone()
-        .acquire_owned()
-        .await
-        .map_err(|e| JobError::Transient(e.into()))?;
-    tokio::task::spawn_blocking(f)
-        .await
-        .map_err(|e| JobError::Transient(anyhow::anyhow!("analysis task panicked: {e}")))
+    on_cpu(state, f).await.map_err(JobError::Transient)
 }
 
 #[cfg(test)]

@@ -45,6 +45,7 @@ fn signed(m: u64, decimals: usize, neg: bool) -> f64 {
 }
 
 /// Reads decimal digits from `b[i..]` into `m`; returns the index after the last digit.
+/// The general form, for a field too close to the end of the buffer for [`WINDOW`].
 #[inline(always)]
 fn digits(b: &[u8], mut i: usize, m: &mut u64) -> usize {
     while let Some(&c) = b.get(i) {
@@ -58,10 +59,80 @@ fn digits(b: &[u8], mut i: usize, m: &mut u64) -> usize {
     i
 }
 
+/// Reads up to 16 decimal digits from the start of `w` into `m`; returns how many (16 means
+/// "16 or more", which [`MAX_DIGITS`] refuses).
+///
+/// Written out step by step rather than as a loop: every step reads a byte at a constant
+/// offset, so there is no index to increment and compare and no bounds check — five
+/// instructions per digit against the loop's eight — and each step's exit is its own branch,
+/// which the predictor learns per column (a column's digit count rarely changes).
+#[inline(always)]
+fn digits_unrolled(w: &[u8; 16], m: &mut u64) -> usize {
+    macro_rules! step {
+        ($k:literal) => {
+            // Widened before the subtraction: no zero-extension after the test.
+            let d = (w[$k] as u64).wrapping_sub(b'0' as u64);
+            if d >= 10 {
+                return $k;
+            }
+            *m = m.wrapping_mul(10).wrapping_add(d);
+        };
+    }
+    step!(0);
+    step!(1);
+    step!(2);
+    step!(3);
+    step!(4);
+    step!(5);
+    step!(6);
+    step!(7);
+    step!(8);
+    step!(9);
+    step!(10);
+    step!(11);
+    step!(12);
+    step!(13);
+    step!(14);
+    step!(15);
+    16
+}
+
+/// Bytes a field needs after its start for [`plain_decimal_window`]: sign, 16 integer digits,
+/// dot, 16 fraction digits, terminator (35), rounded up. Only the last fields of a read buffer
+/// have fewer and take [`plain_decimal`].
+const WINDOW: usize = 40;
+
+/// [`plain_decimal`] on a field with at least [`WINDOW`] bytes from its start: the same
+/// result, with the digits read by [`digits_unrolled`]. Returns the value and the field's
+/// length.
+#[inline(always)]
+fn plain_decimal_window(w: &[u8; WINDOW]) -> Option<(f64, usize)> {
+    let neg = w[0] == b'-';
+    let start = neg as usize;
+    let mut m = 0u64;
+    let int_digits = digits_unrolled(w[start..start + 16].try_into().ok()?, &mut m);
+    let int_end = start + int_digits;
+    let (end, decimals) = if w[int_end] == b'.' {
+        let f = digits_unrolled(w[int_end + 1..int_end + 17].try_into().ok()?, &mut m);
+        (int_end + 1 + f, f)
+    } else {
+        (int_end, 0)
+    };
+    let total = int_digits + decimals;
+    if total == 0 || total > MAX_DIGITS {
+        return None;
+    }
+    Some((signed(m, decimals, neg), end))
+}
+
 /// Parses a plain decimal starting at `b[i]`. Returns the value and the index of the byte
 /// after it, or `None` when the field is not a plain decimal this path converts exactly.
 #[inline(always)]
 fn plain_decimal(b: &[u8], i: usize) -> Option<(f64, usize)> {
+    if let Some(w) = b.get(i..i + WINDOW) {
+        let (v, len) = plain_decimal_window(w.try_into().ok()?)?;
+        return Some((v, i + len));
+    }
     let neg = b.get(i) == Some(&b'-');
     let start = i + neg as usize;
     let mut m = 0u64;
@@ -80,28 +151,59 @@ fn plain_decimal(b: &[u8], i: usize) -> Option<(f64, usize)> {
     Some((signed(m, decimals, neg), end))
 }
 
+/// The fields of a line of constant width: `fields!(b, out; 0 1 …; last)` parses the listed
+/// slots as fields ended by `,` and the last as the field that ends the line.
+macro_rules! fields {
+    ($b:ident, $out:ident; $($k:literal)*; $last:literal) => {{
+        let mut i = 0;
+        $( i = separated($b, i, &mut $out[$k])?; )*
+        last_field($b, i, &mut $out[$last])
+    }};
+}
+
 /// Parses one line of exactly `n` (1..=10) plain decimal fields separated by `,` and ended by
 /// `\n` or `\r\n`, starting at `b[0]`, into `out[..n]`. Returns the bytes consumed including
 /// the line end, or `None` when the line must go through the general path.
+///
+/// The canonical widths (7 columns without a magnetometer, 10 with) have their field sequence
+/// written out: each field's slot and whether it ends with `,` or the line end are constants,
+/// so there is no field counter, slot index or per-field "is this the last one" test.
 #[inline]
 pub(crate) fn plain_line(b: &[u8], n: usize, out: &mut [f64; 10]) -> Option<usize> {
-    let mut i = 0;
-    for (k, slot) in out.iter_mut().enumerate().take(n) {
-        let (v, j) = plain_decimal(b, i)?;
-        *slot = v;
-        let term = *b.get(j)?;
-        if k + 1 < n {
-            if term != b',' {
-                return None;
-            }
-            i = j + 1;
-        } else if term == b'\n' {
-            return Some(j + 1);
-        } else if term == b'\r' && b.get(j + 1) == Some(&b'\n') {
-            return Some(j + 2);
-        }
+    match n {
+        10 => fields!(b, out; 0 1 2 3 4 5 6 7 8; 9),
+        7 => fields!(b, out; 0 1 2 3 4 5; 6),
+        _ => any_line(b, n, out),
     }
-    None
+}
+
+/// A field ended by `,`: stores it, returns where the next field starts.
+#[inline(always)]
+fn separated(b: &[u8], i: usize, slot: &mut f64) -> Option<usize> {
+    let (v, j) = plain_decimal(b, i)?;
+    *slot = v;
+    (*b.get(j)? == b',').then_some(j + 1)
+}
+
+/// The field that ends the line (`\n` or `\r\n`): stores it, returns the bytes consumed.
+#[inline(always)]
+fn last_field(b: &[u8], i: usize, slot: &mut f64) -> Option<usize> {
+    let (v, j) = plain_decimal(b, i)?;
+    *slot = v;
+    match *b.get(j)? {
+        b'\n' => Some(j + 1),
+        b'\r' if b.get(j + 1) == Some(&b'\n') => Some(j + 2),
+        _ => None,
+    }
+}
+
+/// [`plain_line`] for any other width, with a loop over the fields.
+fn any_line(b: &[u8], n: usize, out: &mut [f64; 10]) -> Option<usize> {
+    let mut i = 0;
+    for slot in out.iter_mut().take(n.checked_sub(1)?) {
+        i = separated(b, i, slot)?;
+    }
+    last_field(b, i, out.get_mut(n - 1)?)
 }
 
 #[cfg(test)]
@@ -109,10 +211,20 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// The fast path on `line`: bytes consumed and values.
+    /// The fast path on `line`: bytes consumed and values. Run twice — as given (fields near
+    /// the end of the buffer take the bounds-checked loop) and followed by 200 bytes of `x`
+    /// (every field has a [`WINDOW`]: the unrolled steps) — and both must agree; `x` ends any
+    /// field and is no line end, as the end of the buffer is.
     fn both(line: &[u8], n: usize) -> Option<(usize, [f64; 10])> {
         let mut a = [0.0; 10];
-        plain_line(line, n, &mut a).map(|c| (c, a))
+        let short = plain_line(line, n, &mut a).map(|c| (c, a));
+        let mut padded = line.to_vec();
+        padded.extend_from_slice(&[b'x'; 200]);
+        let mut b = [0.0; 10];
+        let long = plain_line(&padded, n, &mut b).map(|c| (c, b));
+        let bits = |r: &Option<(usize, [f64; 10])>| r.map(|(c, v)| (c, v.map(f64::to_bits)));
+        assert_eq!(bits(&short), bits(&long), "{:?}", String::from_utf8_lossy(line));
+        short
     }
 
     /// The value of field `s` alone (as a one-field line), both paths agreeing.

@@ -129,10 +129,20 @@ fn plain_decimal_window(w: &[u8; WINDOW]) -> Option<(f64, usize)> {
 /// after it, or `None` when the field is not a plain decimal this path converts exactly.
 #[inline(always)]
 fn plain_decimal(b: &[u8], i: usize) -> Option<(f64, usize)> {
-    if let Some(w) = b.get(i..i + WINDOW) {
-        let (v, len) = plain_decimal_window(w.try_into().ok()?)?;
-        return Some((v, i + len));
+    match b.get(i..i + WINDOW) {
+        Some(w) => {
+            let (v, len) = plain_decimal_window(w.try_into().ok()?)?;
+            Some((v, i + len))
+        }
+        None => plain_decimal_near_end(b, i),
     }
+}
+
+/// [`plain_decimal`] for a field less than [`WINDOW`] bytes before the end of the buffer (a
+/// few lines per read block): out of line, so that the seventeen field sites stay small.
+#[cold]
+#[inline(never)]
+fn plain_decimal_near_end(b: &[u8], i: usize) -> Option<(f64, usize)> {
     let neg = b.get(i) == Some(&b'-');
     let start = i + neg as usize;
     let mut m = 0u64;

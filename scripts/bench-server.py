@@ -101,16 +101,20 @@ def main():
         t = time.time(); gen_csv(big, a.hours * 3600, 50.0, 1); gen_s = time.time() - t
         size = os.path.getsize(big)
         # Disk-speed reference: what the upload has to do at least — read the file, write a copy
-        # in the data directory's file system, hash it (SHA-256), fsync — in one process.
+        # in the data directory's file system, hash it (SHA-256), fsync — in one process. Taken
+        # before the upload and again after its job (this machine's disk and CPU speed drift
+        # over minutes), and the upload compared with their mean.
         import hashlib
-        t = time.time()
-        h = hashlib.sha256()
-        with open(big, "rb") as src, open(os.path.join(tmp, "copy.tmp"), "wb") as dst:
-            while chunk := src.read(1 << 20):
-                h.update(chunk); dst.write(chunk)
-            dst.flush(); os.fsync(dst.fileno())
-        copy_s = time.time() - t
-        os.remove(os.path.join(tmp, "copy.tmp"))
+        def disk_reference():
+            t = time.time()
+            h = hashlib.sha256()
+            with open(big, "rb") as src, open(os.path.join(tmp, "copy.tmp"), "wb") as dst:
+                while chunk := src.read(1 << 20):
+                    h.update(chunk); dst.write(chunk)
+                dst.flush(); os.fsync(dst.fileno())
+            os.remove(os.path.join(tmp, "copy.tmp"))
+            return time.time() - t
+        copy_s = disk_reference()
         base_rss = rss_kib(srv.pid, "VmRSS")
         cpu0, kids0 = cpu_s(srv.pid), os.times()
         t = time.time()
@@ -130,13 +134,16 @@ def main():
         t = time.time(); j = wait_job(api, up["job"]["id"]); job_s = time.time() - t
         assert j["state"] == "succeeded", j
         job_peak = rss_kib(srv.pid, "VmHWM")
+        copy2_s = disk_reference()
         t = time.time()
         off = subprocess.run([a.binary, "analyze", "--json", "--method", "imu", big], capture_output=True)
         offline_s = time.time() - t
         print(f"upload: {size/1e6:.0f} MB ({a.hours:g} h at 50 Hz) in {up_s:.2f} s = {size/1e6/up_s:.0f} MB/s "
               f"(includes the full-file check); server RSS before {base_rss/1024:.0f} MiB, peak during upload {upload_peak/1024:.0f} MiB")
         print(f"upload CPU: server {srv_cpu:.2f} s, curl {curl_cpu:.2f} s in {up_s:.2f} s of wall time on {os.cpu_count()} cores")
-        print(f"disk reference: read + copy + SHA-256 + fsync of the same file in {copy_s:.2f} s = {size/1e6/copy_s:.0f} MB/s")
+        print(f"disk reference: read + copy + SHA-256 + fsync of the same file in {copy_s:.2f} s = {size/1e6/copy_s:.0f} MB/s "
+              f"before the upload, {copy2_s:.2f} s = {size/1e6/copy2_s:.0f} MB/s after its job; "
+              f"upload at {100 * (copy_s + copy2_s) / 2 / up_s:.0f} % of their mean speed")
         print(f"job: {job_s:.2f} s after the upload answered (offline analyze of the same file: {offline_s:.2f} s); "
               f"server peak RSS including the job {job_peak/1024:.0f} MiB; (file generation {gen_s:.0f} s)")
         os.remove(big)

@@ -2,16 +2,17 @@
 //!
 //! Everything goes through the [`BlobStore`] trait so an object store can replace the local
 //! disk without touching handlers. Uploads are always *staged* in a local temporary file first
-//! ([`StagingWriter`] hashes on the way, memory stays bounded by one chunk), validated there, and
+//! ([`StagingWriter`] hashes on the way, memory stays bounded by two batches), validated there, and
 //! only then committed; a rejected upload never becomes an object.
 //!
 //! Local layout: `<data>/blobs/ab/cd/abcd…` (read-only files), `<data>/tmp/` for staging.
 
 use async_trait::async_trait;
+use bytes::Bytes;
 use sha2::{Digest, Sha256};
 use std::io;
+use std::io::Write;
 use std::path::{Path, PathBuf};
-use tokio::io::AsyncWriteExt;
 
 /// Bytes buffered by the staging writer before they go to the file.
 pub const STAGING_BUFFER_BYTES: usize = 1024 * 1024;
@@ -41,9 +42,21 @@ impl Staged {
 }
 
 /// Receives an upload chunk by chunk into a staging file, hashing on the way.
+///
+/// Chunks are kept as they arrived (reference-counted [`Bytes`], no copy) until
+/// [`STAGING_BUFFER_BYTES`] have gathered, then written by a blocking task with `std::fs` while
+/// the next batch is received; at most one batch is in flight. (`tokio::fs::File` behind a
+/// `BufWriter` copied every byte twice in user space — into the `BufWriter`, then into the
+/// file's own buffer — a few per cent of the server's CPU on a 24-hour upload, which is
+/// CPU-bound on two cores.)
 #[derive(Debug)]
 pub struct StagingWriter {
-    file: tokio::io::BufWriter<tokio::fs::File>,
+    /// The file while no batch is in flight.
+    file: Option<std::fs::File>,
+    /// The batch being written; gives the file back.
+    in_flight: Option<tokio::task::JoinHandle<io::Result<std::fs::File>>>,
+    batch: Vec<Bytes>,
+    batch_bytes: usize,
     path: tempfile::TempPath,
     hasher: Sha256,
     size: u64,
@@ -58,17 +71,25 @@ impl StagingWriter {
             .map_err(io::Error::other)??;
         let (std_file, path) = tmp.into_parts();
         Ok(Self {
-            file: tokio::io::BufWriter::with_capacity(STAGING_BUFFER_BYTES, tokio::fs::File::from_std(std_file)),
+            file: Some(std_file),
+            in_flight: None,
+            batch: Vec::new(),
+            batch_bytes: 0,
             path,
             hasher: Sha256::new(),
             size: 0,
         })
     }
 
-    pub async fn write(&mut self, chunk: &[u8]) -> io::Result<()> {
-        self.hasher.update(chunk);
+    pub async fn write(&mut self, chunk: Bytes) -> io::Result<()> {
+        self.hasher.update(&chunk);
         self.size += chunk.len() as u64;
-        self.file.write_all(chunk).await
+        self.batch_bytes += chunk.len();
+        self.batch.push(chunk);
+        if self.batch_bytes >= STAGING_BUFFER_BYTES {
+            self.send_batch().await?;
+        }
+        Ok(())
     }
 
     /// Bytes received so far.
@@ -76,12 +97,38 @@ impl StagingWriter {
         self.size
     }
 
-    /// Flushes and syncs the file; returns what was received.
+    /// The file back from the batch in flight (or the idle one).
+    async fn take_file(&mut self) -> io::Result<std::fs::File> {
+        match self.in_flight.take() {
+            Some(task) => task.await.map_err(io::Error::other)?,
+            None => self
+                .file
+                .take()
+                .ok_or_else(|| io::Error::other("staging file lost after a failed write")),
+        }
+    }
+
+    /// Waits for the batch in flight, then starts writing the gathered one.
+    async fn send_batch(&mut self) -> io::Result<()> {
+        let mut file = self.take_file().await?;
+        let batch = std::mem::take(&mut self.batch);
+        self.batch_bytes = 0;
+        self.in_flight = Some(tokio::task::spawn_blocking(move || {
+            for chunk in &batch {
+                file.write_all(chunk)?;
+            }
+            Ok(file)
+        }));
+        Ok(())
+    }
+
+    /// Writes what is left, syncs the file; returns what was received.
     pub async fn finish(mut self) -> io::Result<Staged> {
-        self.file.flush().await?;
-        let file = self.file.into_inner();
-        file.sync_all().await?;
-        drop(file);
+        self.send_batch().await?;
+        let file = self.take_file().await?;
+        tokio::task::spawn_blocking(move || file.sync_all())
+            .await
+            .map_err(io::Error::other)??;
         Ok(Staged {
             sha256: hex::encode(self.hasher.finalize()),
             size: self.size,
@@ -182,7 +229,7 @@ impl BlobStore for LocalStore {
 
     async fn put_bytes(&self, bytes: Vec<u8>) -> io::Result<Committed> {
         let mut w = StagingWriter::new(&self.staging).await?;
-        w.write(&bytes).await?;
+        w.write(Bytes::from(bytes)).await?;
         let staged = w.finish().await?;
         self.commit(staged).await
     }

@@ -145,7 +145,7 @@ where
                     drain(&mut stream, w.size() + chunk.len() as u64, limit).await;
                     return Err(too_large(limit));
                 }
-                w.write(&chunk).await?;
+                w.write(chunk.clone()).await?;
                 if let Some(t) = &tee
                     && t.send(chunk).await.is_err()
                 {

@@ -9,7 +9,13 @@
 //!
 //! The line is scanned once, byte by byte, accumulating the digits of each field as it goes: no
 //! per-field `memchr` (whose set-up cost dominates on 6-byte fields), no trimming, no UTF-8
-//! check. Tried and measured slower here (the crate forbids `unsafe`, so no SIMD intrinsics):
+//! check. The digit loops are written out as 16 steps reading a 40-byte window at constant
+//! offsets ([`digits_unrolled`]): no index to increment and compare and no bounds check per
+//! byte, and each step's exit is its own branch, learnt per column. The 7- and 10-column lines
+//! have their fields written out too (no field counter). Session 4, on a 300 000-line slice of
+//! the bench day under `valgrind --tool=cachegrind` (exact instruction counts, immune to this
+//! machine's speed drift): the whole `analyze` went from 750 M to 633 M instructions, the parse
+//! from ~1 200 to ~815 per line. Tried and measured slower here (the crate forbids `unsafe`, so no SIMD intrinsics):
 //! SWAR — eight bytes per `u64` — both per field (digit counting and Lemire's 8-digit
 //! conversion; its chain from one field's end to the next field's start is longer than the byte
 //! loop's) and per line (bit maps of `,` `.` `-`, then fields by bit tricks; ~2× the

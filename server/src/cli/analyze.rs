@@ -138,14 +138,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => analyze(&mut source, &config, &mut NoObserver)?,
     };
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
+    // Buffered: stdout is line-buffered, and the pretty JSON has a line per heading value — a
+    // whole day's report (432 000 values at 5 Hz) went out in as many `write` calls.
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
     if args.json {
         serde_json::to_writer_pretty(&mut out, &report)?;
         writeln!(out)?;
     } else {
         write_table(&mut out, &report)?;
     }
+    out.flush()?;
     Ok(())
 }
 

@@ -287,19 +287,15 @@ impl Processor {
             let mut out = std::mem::take(&mut self.released);
             tr.push(*s, &mut out);
             for r in out.drain(..) {
-                self.process_corrected(&r, r.gyr_dps, observer);
+                self.process_corrected(&r, observer);
             }
             self.released = out;
             return;
         }
-        let mut gyr = s.gyr_dps;
         if let Some(off) = &mut self.offset {
             off.push(s.t_s, s.gyr_dps, s.acc_g);
-            for (g, o) in gyr.iter_mut().zip(off.current_dps) {
-                *g -= o;
-            }
         }
-        self.process_corrected(s, gyr, observer);
+        self.process_corrected(s, observer);
     }
 
     /// Releases what the tracker still holds (mode "track") at the end of the input.
@@ -308,7 +304,7 @@ impl Processor {
             let mut out = Vec::new();
             tr.finish(&mut out);
             for r in &out {
-                self.process_corrected(r, r.gyr_dps, observer);
+                self.process_corrected(r, observer);
             }
         }
         while let Some(f) = self.lag.pop() {
@@ -316,9 +312,20 @@ impl Processor {
         }
     }
 
-    /// One sample with the run-time offset removed from `gyr` (sensor frame, °/s).
+    /// One sample, less the run-time gyroscope offset (mode "auto"; the tracker of mode
+    /// "track" hands over samples already corrected, and then there is no offset here).
     #[inline]
-    fn process_corrected(&mut self, s: &Sample, gyr: crate::sample::Vec3, observer: &mut dyn Observer) {
+    fn process_corrected(&mut self, s: &Sample, observer: &mut dyn Observer) {
+        // Subtracted here rather than by the caller: a corrected vector handed over through
+        // memory was written as three 8-byte stores and read back as 16-byte loads, which
+        // cannot be forwarded from the store buffer (perf: ~4 % of the day stalled on them).
+        let gyr = match &self.offset {
+            Some(off) => {
+                let o = off.current_dps;
+                [s.gyr_dps[0] - o[0], s.gyr_dps[1] - o[1], s.gyr_dps[2] - o[2]]
+            }
+            None => s.gyr_dps,
+        };
         if let Some(w) = &mut self.mounting_watch
             && w.push(s.t_s, s.acc_g)
             && w.moving_s >= MIN_MOVING_FOR_MOUNTING_S

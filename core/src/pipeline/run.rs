@@ -142,10 +142,22 @@ pub(super) fn run<S: SampleSource + ?Sized>(
             eof = true;
             continue;
         }
-        for s in &block {
-            let c = calibrate(s);
-            checks.push(&c);
-            proc.process(&c, observer);
+        match &applier {
+            Some(a) => {
+                for s in &block {
+                    let c = a.apply(s);
+                    checks.push(&c);
+                    proc.process(&c, observer);
+                }
+            }
+            // Without a profile the samples are used in place, not copied (88 bytes a sample
+            // through the store buffer, ~1 % of the day's instructions).
+            None => {
+                for s in &block {
+                    checks.push(s);
+                    proc.process(s, observer);
+                }
+            }
         }
         if let Some(p) = src.progress() {
             observer.progress(p);

@@ -15,7 +15,13 @@
 //! have their fields written out too (no field counter). Session 4, on a 300 000-line slice of
 //! the bench day under `valgrind --tool=cachegrind` (exact instruction counts, immune to this
 //! machine's speed drift): the whole `analyze` went from 750 M to 633 M instructions, the parse
-//! from ~1 200 to ~815 per line. Tried and measured slower here (the crate forbids `unsafe`, so no SIMD intrinsics):
+//! from ~1 200 to ~815 per line. Also tried in session 4: a per-column field shape (integer
+//! digits, dot, decimals, learnt from the column's last field; 89–100 % of fields repeat it)
+//! checked with one 8-byte load and word operations, digits converted by Lemire's method, the
+//! next field's start taken from the shape rather than from the loaded bytes. Bit-identical,
+//! but 608 M → 651 M instructions on the same slice: the check and conversion are ~35
+//! instructions a field, the byte steps ~30–35 for these 4–5-digit fields, and the word
+//! constants took registers the rest of the line needed. Not kept. Tried and measured slower here (the crate forbids `unsafe`, so no SIMD intrinsics):
 //! SWAR — eight bytes per `u64` — both per field (digit counting and Lemire's 8-digit
 //! conversion; its chain from one field's end to the next field's start is longer than the byte
 //! loop's) and per line (bit maps of `,` `.` `-`, then fields by bit tricks; ~2× the

@@ -40,7 +40,11 @@ const MAX_LINE_BYTES: usize = 64 * 1024;
 pub struct CanonicalCsvReader<R: Read> {
     inner: R,
     meta: RecordingMeta,
+    /// Read buffer; `buf[..end]` holds input, the rest is room for the next read. Its length
+    /// only grows (zeroed once): resizing it per read block zeroed a megabyte each time.
     buf: Vec<u8>,
+    /// End of the input bytes in `buf`.
+    end: usize,
     /// Start of unparsed bytes in `buf`.
     pos: usize,
     eof: bool,
@@ -68,6 +72,7 @@ impl<R: Read> CanonicalCsvReader<R> {
                 ..Default::default()
             },
             buf: Vec::with_capacity(BLOCK_BYTES + MAX_LINE_BYTES),
+            end: 0,
             pos: 0,
             eof: false,
             line: 1,
@@ -103,15 +108,19 @@ impl<R: Read> CanonicalCsvReader<R> {
             return Ok(());
         }
         if self.pos > 0 {
-            self.buf.drain(..self.pos);
+            self.buf.copy_within(self.pos..self.end, 0);
+            self.end -= self.pos;
             self.pos = 0;
         }
-        let start = self.buf.len();
-        self.buf.resize(start + BLOCK_BYTES, 0);
+        let start = self.end;
+        let want = start + BLOCK_BYTES;
+        if self.buf.len() < want {
+            self.buf.resize(want, 0);
+        }
         let mut filled = start;
         // Read until the block is full or EOF, so lines are rarely split.
-        while filled < self.buf.len() {
-            match self.inner.read(&mut self.buf[filled..]) {
+        while filled < want {
+            match self.inner.read(&mut self.buf[filled..want]) {
                 Ok(0) => {
                     self.eof = true;
                     break;
@@ -119,20 +128,20 @@ impl<R: Read> CanonicalCsvReader<R> {
                 Ok(n) => filled += n,
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
                 Err(e) => {
-                    self.buf.truncate(filled);
+                    self.end = filled;
                     return Err(self.io_err(e));
                 }
             }
         }
         self.bytes_read += (filled - start) as u64;
-        self.buf.truncate(filled);
+        self.end = filled;
         Ok(())
     }
 
     /// Next complete line (without `\n` / `\r\n`), or `None` at the end of input.
     fn next_line(&mut self) -> Result<Option<(usize, usize)>, ReadError> {
         loop {
-            if let Some(i) = memchr::memchr(b'\n', &self.buf[self.pos..]) {
+            if let Some(i) = memchr::memchr(b'\n', &self.buf[self.pos..self.end]) {
                 let start = self.pos;
                 let mut end = start + i;
                 self.pos = end + 1;
@@ -142,9 +151,9 @@ impl<R: Read> CanonicalCsvReader<R> {
                 return Ok(Some((start, end)));
             }
             if self.eof {
-                if self.pos < self.buf.len() {
+                if self.pos < self.end {
                     let start = self.pos;
-                    let mut end = self.buf.len();
+                    let mut end = self.end;
                     self.pos = end;
                     if self.buf[end - 1] == b'\r' {
                         end -= 1;
@@ -153,7 +162,7 @@ impl<R: Read> CanonicalCsvReader<R> {
                 }
                 return Ok(None);
             }
-            if self.buf.len() - self.pos > MAX_LINE_BYTES {
+            if self.end - self.pos > MAX_LINE_BYTES {
                 return Err(ReadError::Invalid {
                     file: self.meta.source.clone(),
                     issues: vec![Issue {
@@ -378,7 +387,7 @@ impl<R: Read> SampleSource for CanonicalCsvReader<R> {
         let mut vals = [0.0f64; 10];
         while n < max {
             // Fast path: a complete line of plain decimals (nearly every line of a day).
-            if let Some(len) = plain_line(&self.buf[self.pos..], self.n_cols, &mut vals) {
+            if let Some(len) = plain_line(&self.buf[self.pos..self.end], self.n_cols, &mut vals) {
                 let line_no = self.line;
                 self.line += 1;
                 self.pos += len;

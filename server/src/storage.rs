@@ -314,6 +314,32 @@ mod tests {
         assert_eq!(store.read(&a.key).await.unwrap(), b"hello");
     }
 
+    /// Several batches (chunks of uneven sizes, more than `STAGING_BUFFER_BYTES` in all, one
+    /// batch in flight while the next gathers): the file holds exactly the bytes, in order,
+    /// and the digest is theirs.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn staging_writes_every_batch_in_order() {
+        use sha2::Digest;
+        let dir = tempfile::tempdir().unwrap();
+        let mut w = StagingWriter::new(dir.path()).await.unwrap();
+        let mut all = Vec::new();
+        let mut k = 0u32;
+        while all.len() < 3 * STAGING_BUFFER_BYTES + 12_345 {
+            let len = 1 + (k as usize * 7919) % 70_000;
+            let chunk: Vec<u8> = (0..len)
+                .map(|i| (i as u32 ^ k.wrapping_mul(2_654_435_761)) as u8)
+                .collect();
+            all.extend_from_slice(&chunk);
+            w.write(Bytes::from(chunk)).await.unwrap();
+            k += 1;
+        }
+        assert_eq!(w.size(), all.len() as u64);
+        let staged = w.finish().await.unwrap();
+        assert_eq!(staged.size, all.len() as u64);
+        assert_eq!(staged.sha256, hex::encode(sha2::Sha256::digest(&all)));
+        assert_eq!(std::fs::read(staged.path()).unwrap(), all);
+    }
+
     #[tokio::test]
     async fn bad_keys_are_refused() {
         let dir = tempfile::tempdir().unwrap();

@@ -5,7 +5,7 @@ and cohort-summary latency over 200 participants x 7 recordings. Talks to 127.0.
 Usage: scripts/bench-server.sh  (builds the release binary, then runs this)
        scripts/bench-server.py BINARY [--hours 24] [--participants 200] [--recordings 7]
 """
-import argparse, json, math, os, re, subprocess, sys, tempfile, time, urllib.request
+import signal, argparse, json, math, os, re, subprocess, sys, tempfile, time, urllib.request
 
 def gen_csv(path, seconds, rate_hz, seed, yaw_dps=20.0):
     """A canonical CSV: standing, turning about z now and then; `seed` makes the bytes unique.
@@ -117,12 +117,20 @@ def main():
         copy_s = disk_reference()
         base_rss = rss_kib(srv.pid, "VmRSS")
         cpu0, kids0 = cpu_s(srv.pid), os.times()
+        # BENCH_PERF=FILE: record a `perf` profile of the server during the upload only.
+        perf = None
+        if os.environ.get("BENCH_PERF"):
+            perf = subprocess.Popen(["perf", "record", "-e", "cpu-clock", "-F", "2000", "-g", "-p", str(srv.pid),
+                                     "-o", os.environ["BENCH_PERF"]], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            time.sleep(0.5)
         t = time.time()
         # curl streams the file from disk (Python's http.client would be the bottleneck).
         out = subprocess.run(["curl", "-sS", "-T", big, "-H", f"Authorization: Bearer {token}",
                               f"{base}/api/v1/studies/{sid}/participants/{p0['id']}/recordings?method=imu",
                               "-w", "\n%{http_code}"], check=True, capture_output=True, text=True).stdout
         up_s = time.time() - t
+        if perf:
+            perf.send_signal(signal.SIGINT); perf.wait()
         # CPU used during the upload: the server's (all threads) and curl's.
         srv_cpu = cpu_s(srv.pid) - cpu0
         kids1 = os.times()

@@ -5,7 +5,7 @@ and cohort-summary latency over 200 participants x 7 recordings. Talks to 127.0.
 Usage: scripts/bench-server.sh  (builds the release binary, then runs this)
        scripts/bench-server.py BINARY [--hours 24] [--participants 200] [--recordings 7]
 """
-import signal, argparse, json, math, os, re, subprocess, sys, tempfile, time, urllib.request
+import argparse, json, math, os, re, signal, subprocess, sys, tempfile, time, urllib.request
 
 def gen_csv(path, seconds, rate_hz, seed, yaw_dps=20.0):
     """A canonical CSV: standing, turning about z now and then; `seed` makes the bytes unique.

@@ -8,6 +8,7 @@ use crate::error::{ApiError, ApiResult};
 use crate::storage::{Staged, StagingWriter};
 use axum::body::Body;
 use axum::http::HeaderMap;
+use bytes::Bytes;
 use futures_util::StreamExt;
 use std::time::Duration;
 
@@ -64,13 +65,13 @@ pub fn client_digest(headers: &HeaderMap) -> ApiResult<Option<String>> {
 pub const TEE_CHUNKS: usize = 32;
 
 /// Where [`stage_stream_tee`] sends the chunks it stages (the sender of a [`ChannelReader`]).
-pub type Tee = tokio::sync::mpsc::Sender<bytes_like::Bytes>;
+pub type Tee = tokio::sync::mpsc::Sender<Bytes>;
 
 /// A `Read` over the chunks a [`stage_stream_tee`] sends; end of input when the sender is gone.
 #[derive(Debug)]
 pub struct ChannelReader {
-    rx: tokio::sync::mpsc::Receiver<bytes_like::Bytes>,
-    chunk: bytes_like::Bytes,
+    rx: tokio::sync::mpsc::Receiver<Bytes>,
+    chunk: Bytes,
     pos: usize,
 }
 
@@ -82,7 +83,7 @@ impl ChannelReader {
             tx,
             Self {
                 rx,
-                chunk: bytes_like::Bytes::new(),
+                chunk: Bytes::new(),
                 pos: 0,
             },
         )
@@ -118,7 +119,7 @@ pub async fn stage_stream_tee<S, E>(
     mut tee: Option<Tee>,
 ) -> ApiResult<Staged>
 where
-    S: futures_util::Stream<Item = Result<bytes_like::Bytes, E>> + Unpin,
+    S: futures_util::Stream<Item = Result<Bytes, E>> + Unpin,
     E: std::fmt::Display,
 {
     let limit = state.config.max_upload_bytes;
@@ -173,7 +174,7 @@ where
 /// Reads and discards the rest of a too-large body, up to the drain cap.
 async fn drain<S, E>(stream: &mut S, mut seen: u64, limit: u64)
 where
-    S: futures_util::Stream<Item = Result<bytes_like::Bytes, E>> + Unpin,
+    S: futures_util::Stream<Item = Result<Bytes, E>> + Unpin,
 {
     while seen <= limit.saturating_add(DRAIN_CAP_BYTES) {
         match tokio::time::timeout(IDLE_TIMEOUT, stream.next()).await {
@@ -193,9 +194,4 @@ pub async fn stage_body_tee(state: &AppState, headers: &HeaderMap, body: Body, t
     check_declared_length(headers, state.config.max_upload_bytes)?;
     let digest = client_digest(headers)?;
     stage_stream_tee(state, body.into_data_stream(), digest.as_deref(), tee).await
-}
-
-/// Re-export so the signature above reads plainly.
-mod bytes_like {
-    pub use axum::body::Bytes;
 }

@@ -21,10 +21,12 @@
 //! next field's start taken from the shape rather than from the loaded bytes. Bit-identical,
 //! but 608 M → 651 M instructions on the same slice: the check and conversion are ~35
 //! instructions a field, the byte steps ~30–35 for these 4–5-digit fields, and the word
-//! constants took registers the rest of the line needed. Not kept. Tried and measured slower here (the crate forbids `unsafe`, so no SIMD intrinsics):
-//! SWAR — eight bytes per `u64` — both per field (digit counting and Lemire's 8-digit
-//! conversion; its chain from one field's end to the next field's start is longer than the byte
-//! loop's) and per line (bit maps of `,` `.` `-`, then fields by bit tricks; ~2× the
+//! constants took registers the rest of the line needed. Not kept.
+//!
+//! Tried and measured slower here (the crate forbids `unsafe`, so no SIMD intrinsics): SWAR —
+//! eight bytes per `u64` — both per field (digit counting and Lemire's 8-digit conversion;
+//! its chain from one field's end to the next field's start is longer than the byte loop's)
+//! and per line (bit maps of `,` `.` `-`, then fields by bit tricks; ~2× the
 //! instructions of the byte loop). Also real SIMD through the safe `wide` crate (session 3):
 //! five 16-byte compares + `movemask` give the line's `,` `.` `-` `\n` and digit masks, the
 //! field ends and dots come out of the masks, and each field's integer and fraction parts are
@@ -75,8 +77,9 @@ fn digits(b: &[u8], mut i: usize, m: &mut u64) -> usize {
 /// "16 or more", which [`MAX_DIGITS`] refuses).
 ///
 /// Written out step by step rather than as a loop: every step reads a byte at a constant
-/// offset, so there is no index to increment and compare and no bounds check — five
-/// instructions per digit against the loop's eight — and each step's exit is its own branch,
+/// offset, so there is no index to increment and compare and no bounds check — seven
+/// instructions per digit against the loop's ten (`objdump` of the release build) — and each
+/// step's exit is its own branch,
 /// which the predictor learns per column (a column's digit count rarely changes).
 #[inline(always)]
 fn digits_unrolled(w: &[u8; 16], m: &mut u64) -> usize {
@@ -111,7 +114,7 @@ fn digits_unrolled(w: &[u8; 16], m: &mut u64) -> usize {
 
 /// Bytes a field needs after its start for [`plain_decimal_window`]: sign, 16 integer digits,
 /// dot, 16 fraction digits, terminator (35), rounded up. Only the last fields of a read buffer
-/// have fewer and take [`plain_decimal`].
+/// have fewer and take [`plain_decimal_near_end`].
 const WINDOW: usize = 40;
 
 /// [`plain_decimal`] on a field with at least [`WINDOW`] bytes from its start: the same

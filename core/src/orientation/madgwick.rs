@@ -25,21 +25,31 @@
 //! The filter is a chain: every step needs the previous step's result, so its speed is the
 //! *latency* of one step, not the number of operations. The textbook step has four square
 //! roots and three divisions on that chain (`b_x`, `|∇f|`, `|q|`, plus `1/|q|` before the next
-//! step can use `q`). Three algebraic rearrangements, exact up to rounding, shorten it:
+//! step can use `q`). Three algebraic rearrangements, exact up to rounding, take every division
+//! and all but one square root off it:
 //!
-//! 1. **Deferred normalisation.** The state kept between steps is the integrated quaternion
-//!    `r = q + q̇·dt` *before* normalisation, with `n² = |r|²`. Every term of `f` and `J` is a
-//!    quadratic or linear form of the unit quaternion `r/√n²`, so the next step multiplies the
-//!    measurements by powers of `n²` instead of dividing the quaternion by `√n²`: the gradient
-//!    comes out scaled by a positive factor, which its normalisation removes. `1/√n²` is still
-//!    needed for the gyroscope prediction and for the published `q`, but nothing waits for it.
-//! 2. **`n²` without summing squares.** `|p − cŝ|² = |p|² − 2c p·ŝ + c²` (p the gyroscope
-//!    prediction, c = β·dt, ŝ the unit step), whose parts are ready before the step is.
+//! 1. **No normalisation on the chain.** The state kept between steps is a positive multiple
+//!    `r` of the unit quaternion `q̂ = r/|r|`, with `n² = |r|²`. Every term of `f` and `J` is a
+//!    quadratic or linear form of `q̂`, so the step multiplies the measurements by powers of
+//!    `n²` instead of dividing `r` by `|r|`: the gradient `s` comes out scaled by a positive
+//!    factor. The textbook update `q̂ + ½q̂⊗[0, ω]·dt − β·dt·s/|s|` is, multiplied by the
+//!    positive `|r|·|s|`, `|s|·P − β·dt·|r|·s` with `P = r + ½r⊗[0, ω]·dt` (the gyroscope
+//!    prediction of the unscaled state): no division at all, and the two square roots `|s|`,
+//!    `|r|` run side by side. `1/|r|` is still computed for the published `q`, but nothing
+//!    waits for it.
+//! 2. **Exact rescaling.** That product is of a higher degree in the state's scale than the
+//!    state (`|s|` grows with `|r|³`), so each step also multiplies by a power of two taken from
+//!    the exponents of `|s|²` and `n²` (exact: only the exponent changes), which keeps `n²`
+//!    within a few powers of two of 1 (`f²·|s|²·n² ∈ [1, 8)`, times `|P|²/n² ≈ 1`).
 //! 3. **MARG: `b_x` off the chain.** The gradient is `A + b_x·B` with `A`, `B` computed from
 //!    `b_x² = h_x² + h_y²` only, so the square root `b_x` runs in parallel with them.
 //!
 //! The result agrees with `ahrs` to ~1e-15 per step (rounding); the oracle test bounds the
-//! difference over hundreds of steps at 1e-9. `core/benches/fusion.rs` measures the gain.
+//! difference over hundreds of steps at 1e-9. Session 5, the IMU step alone on the first
+//! million samples of the bench day (`core/examples` probe, 15 alternating runs): median 56 →
+//! 42 ns per sample with rearrangement 1 without divisions (the division `β·dt/|s|` and the
+//! normalisation `1/|r|` had been two square-root-and-division pairs in series on the chain).
+//! `core/benches/fusion.rs` measures the filter.
 
 use super::quaternion::Quaternion;
 use crate::sample::Vec3;
@@ -53,21 +63,35 @@ pub struct Madgwick {
     /// The paper (after Madgwick) uses 0.03; larger values trust accelerometer and
     /// magnetometer more (MAG mode uses 1.0).
     pub beta: f64,
-    /// The integrated quaternion before normalisation (`q = raw/√raw_n2`), see the module
-    /// documentation.
+    /// The state: a positive multiple of `q` (`q = raw/√raw_n2`), see the module documentation.
     raw: [f64; 4],
-    /// `|raw|²`.
+    /// `|raw|²`, kept within a few powers of two of 1 by exact power-of-two rescaling.
     raw_n2: f64,
-    /// `1/√raw_n2` (computed when `q` is published, reused by the next prediction).
-    raw_k: f64,
     /// The `q` published together with `raw`: if `q` differs, the caller assigned it.
     published: Quaternion,
 }
 
-/// Above this |β·dt| the next `|r|²` is summed directly instead of expanded (rearrangement 2),
-/// keeping its relative rounding error below ~1e-15 (`|r|² ≥ (1 − |β·dt|)²`). Real steps are
-/// far below: β = 1, dt = 0.1 s gives 0.1.
-const MAX_EXPANDED_STEP: f64 = 0.5;
+/// `floor(log2 x)` of a positive finite `x` read from its exponent bits (−1023 for subnormals,
+/// which is all the rescaling needs: a factor that brings the state near 1).
+#[inline(always)]
+fn exponent(x: f64) -> i64 {
+    ((x.to_bits() >> 52) & 0x7ff) as i64 - 1023
+}
+
+/// `2^e` for `−1022 ≤ e ≤ 1023`, built from its exponent bits (exact; one integer shift
+/// instead of a call to `powi`).
+#[inline(always)]
+fn pow2(e: i64) -> f64 {
+    f64::from_bits(((e + 1023) as u64) << 52)
+}
+
+/// The power of two `f` with `f²·2^e ∈ {1, 2}`: for `e` the exponent of `x` (or the sum of
+/// the exponents of `x` and `y`), `f²·x ∈ [1, 4)` (or `f²·x·y ∈ [1, 8)`).
+#[inline(always)]
+fn rescale_for(e: i64) -> f64 {
+    // `e` is the sum of one or two exponents in [−1023, 1023]: `−e/2` stays in range.
+    pow2(-(e >> 1))
+}
 
 /// `|v|²` when it is positive and finite (NaN fails both comparisons), else `None`.
 #[inline(always)]
@@ -126,60 +150,71 @@ impl Madgwick {
             beta,
             raw: [q.w, q.x, q.y, q.z],
             raw_n2: q.norm() * q.norm(),
-            raw_k: 1.0 / q.norm(),
             published: q,
         }
     }
 
-    /// The state to start a step from: the raw quaternion, its squared norm and `1/norm`,
-    /// re-seeded from `q` if the caller has assigned `q` since the last step.
+    /// The state to start a step from: the raw quaternion and its squared norm, re-seeded from
+    /// `q` if the caller has assigned `q` since the last step.
     #[inline(always)]
-    fn state(&mut self) -> ([f64; 4], f64, f64) {
+    fn state(&mut self) -> ([f64; 4], f64) {
         if self.q != self.published {
             let q = self.q.normalized();
             self.q = q;
             self.published = q;
             self.raw = [q.w, q.x, q.y, q.z];
             self.raw_n2 = dot4(&self.raw, &self.raw);
-            self.raw_k = 1.0 / self.raw_n2.sqrt();
         }
-        (self.raw, self.raw_n2, self.raw_k)
+        (self.raw, self.raw_n2)
     }
 
-    /// Gyroscope prediction from the raw state (`k = 1/|r|`): `p = q̂ + ½ q̂ ⊗ [0, ω] · dt`
-    /// with `q̂ = k·r` the unit quaternion, and `|p|²`.
+    /// Gyroscope prediction of the raw state: `P = r + ½ r ⊗ [0, ω] · dt` (`|r|·p` for the
+    /// textbook prediction `p` of the unit quaternion).
     #[inline(always)]
-    fn predict(r: &[f64; 4], k: f64, g: Vec3, dt_s: f64) -> ([f64; 4], f64) {
+    fn predict(r: &[f64; 4], g: Vec3, dt_s: f64) -> [f64; 4] {
         let [w, x, y, z] = *r;
         let h = 0.5 * dt_s;
-        let kh = k * h;
-        let p = [
-            k * w + kh * (-x * g[0] - y * g[1] - z * g[2]),
-            k * x + kh * (w * g[0] + y * g[2] - z * g[1]),
-            k * y + kh * (w * g[1] - x * g[2] + z * g[0]),
-            k * z + kh * (w * g[2] + x * g[1] - y * g[0]),
-        ];
-        (p, dot4(&p, &p))
+        [
+            w + h * (-x * g[0] - y * g[1] - z * g[2]),
+            x + h * (w * g[0] + y * g[2] - z * g[1]),
+            y + h * (w * g[1] - x * g[2] + z * g[0]),
+            z + h * (w * g[2] + x * g[1] - y * g[0]),
+        ]
     }
 
-    /// `r ← p − β·dt·s/|s|` (the correction is skipped when `|s|` is zero or not finite,
-    /// as when the estimate already agrees exactly with the measurement), then publishes.
+    /// `r ← f·(|s|·P − β·dt·|r|·s)`, the textbook `p − β·dt·s/|s|` times the positive
+    /// `f·|r|·|s|` (`n2 = |r|²`, `f` a power of two that keeps the new `|r|²` near 1). The
+    /// correction is skipped when `|s|` is zero or not finite, as when the estimate already
+    /// agrees exactly with the measurement. Then publishes.
     #[inline(always)]
-    fn correct(&mut self, p: [f64; 4], pp: f64, s: [f64; 4], dt_s: f64) {
+    fn correct(&mut self, pr: [f64; 4], n2: f64, s: [f64; 4], dt_s: f64) {
         let ss = dot4(&s, &s);
         if !(ss > 0.0 && ss < f64::INFINITY) {
-            self.publish(p, pp);
+            self.publish_rescaled(pr);
             return;
         }
-        let c = self.beta * dt_s;
-        let cu = c / ss.sqrt();
-        let r = [p[0] - cu * s[0], p[1] - cu * s[1], p[2] - cu * s[2], p[3] - cu * s[3]];
-        let n2 = if c.abs() < MAX_EXPANDED_STEP {
-            pp - 2.0 * cu * dot4(&p, &s) + c * c
-        } else {
-            dot4(&r, &r)
-        };
-        self.publish(r, n2);
+        let f = rescale_for(exponent(ss) + exponent(n2));
+        let pf = [pr[0] * f, pr[1] * f, pr[2] * f, pr[3] * f];
+        let cs = self.beta * dt_s * n2.sqrt() * f;
+        let rs = ss.sqrt();
+        let r = [
+            rs * pf[0] - cs * s[0],
+            rs * pf[1] - cs * s[1],
+            rs * pf[2] - cs * s[2],
+            rs * pf[3] - cs * s[3],
+        ];
+        self.publish(r, dot4(&r, &r));
+    }
+
+    /// [`Self::publish`] for a state whose scale is not yet normalised (the prediction alone).
+    #[inline(always)]
+    fn publish_rescaled(&mut self, r: [f64; 4]) {
+        let n2 = dot4(&r, &r);
+        if n2 > 0.0 && n2 < f64::INFINITY {
+            let f = rescale_for(exponent(n2));
+            let r = [r[0] * f, r[1] * f, r[2] * f, r[3] * f];
+            self.publish(r, n2 * f * f);
+        }
     }
 
     /// Stores the new raw state and the unit `q`; keeps the old state if the new one has no
@@ -192,7 +227,6 @@ impl Madgwick {
             let q = Quaternion::new(r[0] * k, r[1] * k, r[2] * k, r[3] * k);
             self.raw = r;
             self.raw_n2 = n2;
-            self.raw_k = k;
             self.q = q;
             self.published = q;
         }
@@ -201,9 +235,8 @@ impl Madgwick {
     /// Gyroscope-only update (rad/s): pure integration, no correction.
     #[inline]
     pub fn update_gyro(&mut self, gyr_rad_s: Vec3, dt_s: f64) {
-        let (r, _, k) = self.state();
-        let (p, pp) = Self::predict(&r, k, gyr_rad_s, dt_s);
-        self.publish(p, pp);
+        let (r, _) = self.state();
+        self.publish_rescaled(Self::predict(&r, gyr_rad_s, dt_s));
     }
 
     /// IMU update: gyroscope (rad/s) and accelerometer (any unit; only its direction is used).
@@ -212,10 +245,10 @@ impl Madgwick {
     /// Always inlined (see `OrientationFilter::update`).
     #[inline(always)]
     pub fn update_imu(&mut self, gyr_rad_s: Vec3, acc: Vec3, dt_s: f64) {
-        let (r, n2, k) = self.state();
-        let (p, pp) = Self::predict(&r, k, gyr_rad_s, dt_s);
+        let (r, n2) = self.state();
+        let pr = Self::predict(&r, gyr_rad_s, dt_s);
         let Some(an) = norm3(acc) else {
-            self.publish(p, pp);
+            self.publish_rescaled(pr);
             return;
         };
         let [_, x, y, _] = r;
@@ -229,7 +262,7 @@ impl Madgwick {
             alpha * r[2] - n2 * ga[2],
             alpha * r[3] - n2 * ga[3],
         ];
-        self.correct(p, pp, s, dt_s);
+        self.correct(pr, n2, s, dt_s);
     }
 
     /// MARG update: gyroscope (rad/s), accelerometer and magnetometer (directions only).
@@ -241,8 +274,8 @@ impl Madgwick {
             self.update_imu(gyr_rad_s, acc, dt_s);
             return;
         };
-        let (r, n2, k) = self.state();
-        let (p, pp) = Self::predict(&r, k, gyr_rad_s, dt_s);
+        let (r, n2) = self.state();
+        let pr = Self::predict(&r, gyr_rad_s, dt_s);
         let [w, x, y, z] = r;
         let (xx, yy, zz) = (x * x, y * y, z * z);
         let n4 = n2 * n2;
@@ -279,6 +312,116 @@ impl Madgwick {
         for i in 0..4 {
             s[i] = alpha * r[i] - gv[i] - cmx * km[i];
         }
-        self.correct(p, pp, s, dt_s);
+        self.correct(pr, n2, s, dt_s);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The state's scale (rearrangement 2) stays near 1 however the steps go: corrections of
+    /// every size, gyroscope-only steps at the largest rates (no rescaling by the correction),
+    /// MARG steps, and steps where the estimate already agrees with the measurement.
+    #[test]
+    fn state_scale_stays_near_one() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut f = Madgwick::new(0.1);
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for i in 0..200_000 {
+            let rate = if i % 1000 < 500 { 35.0 } else { 0.5 };
+            let g = [
+                rng.random_range(-rate..rate),
+                rng.random_range(-rate..rate),
+                rng.random_range(-rate..rate),
+            ];
+            let a = [
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-2.0..2.0),
+            ];
+            let m = [
+                rng.random_range(-50.0..50.0),
+                rng.random_range(-50.0..50.0),
+                rng.random_range(-50.0..50.0),
+            ];
+            let dt = rng.random_range(0.001..0.1);
+            match i % 7 {
+                0 => f.update_gyro(g, dt),
+                1 => f.update_imu(g, [0.0; 3], dt),
+                2 => f.update_marg(g, a, m, dt),
+                3 => {
+                    // The measurement equals the estimate's own gravity direction: ∇f ≈ 0.
+                    let q = f.q;
+                    let up = q.conjugate().rotate([0.0, 0.0, 1.0]);
+                    f.update_imu([0.0; 3], up, dt)
+                }
+                _ => f.update_imu(g, a, dt),
+            }
+            lo = lo.min(f.raw_n2);
+            hi = hi.max(f.raw_n2);
+            let n = f.q.norm();
+            assert!((n - 1.0).abs() < 1e-12, "step {i}: |q| = {n}");
+        }
+        assert!(lo >= 0.25 && hi <= 64.0, "|raw|² ranged over [{lo}, {hi}]");
+    }
+
+    /// One step against the textbook form `q̂ + ½q̂⊗ω·dt − β·dt·ŝ` (normalised), written
+    /// plainly: the rearranged arithmetic gives the same quaternion up to rounding.
+    #[test]
+    fn imu_step_matches_the_textbook_form() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..10_000 {
+            let q0 = Quaternion::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            )
+            .normalized();
+            let g = [
+                rng.random_range(-5.0..5.0),
+                rng.random_range(-5.0..5.0),
+                rng.random_range(-5.0..5.0),
+            ];
+            let a = [
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-2.0..2.0),
+            ];
+            let (beta, dt) = (0.1, 0.01);
+            let mut f = Madgwick::with_quaternion(q0, beta);
+            f.update_imu(g, a, dt);
+
+            // Textbook (Madgwick 2011, eq. 25–33): f_g = Rᵀe_z − â, ∇ = Jᵀf_g.
+            let [w, x, y, z] = [q0.w, q0.x, q0.y, q0.z];
+            let an = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            let [ax, ay, az] = [a[0] / an, a[1] / an, a[2] / an];
+            let fg = [
+                2.0 * (x * z - w * y) - ax,
+                2.0 * (w * x + y * z) - ay,
+                2.0 * (0.5 - x * x - y * y) - az,
+            ];
+            let grad = [
+                -2.0 * y * fg[0] + 2.0 * x * fg[1],
+                2.0 * z * fg[0] + 2.0 * w * fg[1] - 4.0 * x * fg[2],
+                -2.0 * w * fg[0] + 2.0 * z * fg[1] - 4.0 * y * fg[2],
+                2.0 * x * fg[0] + 2.0 * y * fg[1],
+            ];
+            let gn = dot4(&grad, &grad).sqrt();
+            let qd = [
+                0.5 * (-x * g[0] - y * g[1] - z * g[2]) - beta * grad[0] / gn,
+                0.5 * (w * g[0] + y * g[2] - z * g[1]) - beta * grad[1] / gn,
+                0.5 * (w * g[1] - x * g[2] + z * g[0]) - beta * grad[2] / gn,
+                0.5 * (w * g[2] + x * g[1] - y * g[0]) - beta * grad[3] / gn,
+            ];
+            let want = Quaternion::new(w + qd[0] * dt, x + qd[1] * dt, y + qd[2] * dt, z + qd[3] * dt).normalized();
+            let got = f.q;
+            for (u, v) in [(got.w, want.w), (got.x, want.x), (got.y, want.y), (got.z, want.z)] {
+                assert!((u - v).abs() < 1e-13, "{got:?} vs {want:?}");
+            }
+        }
     }
 }

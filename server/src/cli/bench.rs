@@ -28,6 +28,10 @@ pub struct Args {
     /// Samples used for the in-memory per-stage figures.
     #[arg(long, default_value_t = 2_000_000)]
     pub stage_samples: usize,
+    /// Times each in-memory stage and each whole-day analysis is run; the figures are the
+    /// median, with the range beside it.
+    #[arg(long, default_value_t = 5)]
+    pub repeat: usize,
     /// Print the figures as JSON.
     #[arg(long)]
     pub json: bool,
@@ -44,9 +48,16 @@ struct Figures {
     samples: u64,
     parse_mb_per_s: f64,
     parse_msamples_per_s: f64,
+    /// Median of `--repeat` passes per stage.
     stages_msamples_per_s: Vec<(String, f64)>,
+    /// The same passes: median, min, max.
+    stages_range_msamples_per_s: Vec<(String, Rate)>,
+    /// The run with the median time (its peak RSS is the largest of all runs).
     analyze_single_thread: ChildFigures,
     analyze_threaded_reader: ChildFigures,
+    /// Every run's time, s, in the order run (single and threaded alternate).
+    analyze_single_thread_runs_s: Vec<f64>,
+    analyze_threaded_reader_runs_s: Vec<f64>,
 }
 
 #[derive(Debug, Serialize, serde::Deserialize)]
@@ -73,19 +84,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut mem: Vec<Sample> = Vec::with_capacity(args.stage_samples);
     while mem.len() < args.stage_samples && src.read_block(&mut mem, 8192)? > 0 {}
     mem.truncate(args.stage_samples);
-    let stages = stage_figures(&mem);
+    let stages = stage_figures(&mem, args.repeat);
 
-    let single = run_child("single", &args.file)?;
-    let threaded = run_child("threaded", &args.file)?;
+    let (mut single, mut threaded) = (Vec::new(), Vec::new());
+    for _ in 0..args.repeat.max(1) {
+        single.push(run_child("single", &args.file)?);
+        threaded.push(run_child("threaded", &args.file)?);
+    }
     let f = Figures {
         file: args.file.display().to_string(),
         file_mb,
         samples,
         parse_mb_per_s: file_mb / parse_s,
         parse_msamples_per_s: samples as f64 / parse_s / 1e6,
-        stages_msamples_per_s: stages,
-        analyze_single_thread: single,
-        analyze_threaded_reader: threaded,
+        stages_msamples_per_s: stages.iter().map(|(n, r)| (n.clone(), r.median)).collect(),
+        stages_range_msamples_per_s: stages,
+        analyze_single_thread_runs_s: single.iter().map(|c| c.elapsed_s).collect(),
+        analyze_threaded_reader_runs_s: threaded.iter().map(|c| c.elapsed_s).collect(),
+        analyze_single_thread: median_run(single),
+        analyze_threaded_reader: median_run(threaded),
     };
     if args.json {
         println!("{}", serde_json::to_string_pretty(&f)?);
@@ -95,15 +112,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "parse canonical CSV: {:.0} MB/s = {:.1} M samples/s",
             f.parse_mb_per_s, f.parse_msamples_per_s
         );
-        for (name, v) in &f.stages_msamples_per_s {
-            println!("{name:<44} {v:>7.1} M samples/s");
+        println!("median of {} passes (range):", args.repeat.max(1));
+        for (name, r) in &f.stages_range_msamples_per_s {
+            println!("{name:<44} {:>7.1} M samples/s ({:.1}–{:.1})", r.median, r.min, r.max);
         }
-        for (name, c) in [
-            ("analyze, reader on the same thread", &f.analyze_single_thread),
-            ("analyze, reader on a second thread", &f.analyze_threaded_reader),
+        for (name, c, runs) in [
+            (
+                "analyze, reader on the same thread",
+                &f.analyze_single_thread,
+                &f.analyze_single_thread_runs_s,
+            ),
+            (
+                "analyze, reader on a second thread",
+                &f.analyze_threaded_reader,
+                &f.analyze_threaded_reader_runs_s,
+            ),
         ] {
+            let (lo, hi) = runs
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(a, b), &t| (a.min(t), b.max(t)));
             println!(
-                "{name:<44} {:>7.3} s, peak RSS {:.1} MB, {} turn events",
+                "{name:<44} {:>7.3} s ({lo:.3}–{hi:.3}), peak RSS {:.1} MB, {} turn events",
                 c.elapsed_s, c.peak_rss_mb, c.turns
             );
         }
@@ -132,13 +161,35 @@ fn ensure_file(path: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn time_per_sample(n: usize, f: impl FnOnce()) -> f64 {
-    let t = Instant::now();
-    f();
-    n as f64 / t.elapsed().as_secs_f64() / 1e6
+/// A throughput measured `reps` times: the median and the range (M samples/s).
+#[derive(Debug, Clone, Copy, Serialize)]
+struct Rate {
+    median: f64,
+    min: f64,
+    max: f64,
 }
 
-fn stage_figures(mem: &[Sample]) -> Vec<(String, f64)> {
+/// Runs `f` (one pass over `n` samples) `reps` times. Why repeated: this machine's speed
+/// drifts by tens of percent from one second to the next, so a single pass measures the
+/// moment as much as the code; the median of several is the typical pass, the range says how
+/// much the moment moved.
+fn time_per_sample(n: usize, reps: usize, mut f: impl FnMut()) -> Rate {
+    let mut v: Vec<f64> = (0..reps.max(1))
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            n as f64 / t.elapsed().as_secs_f64() / 1e6
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    Rate {
+        median: v[v.len() / 2],
+        min: v[0],
+        max: v[v.len() - 1],
+    }
+}
+
+fn stage_figures(mem: &[Sample], reps: usize) -> Vec<(String, Rate)> {
     let n = mem.len();
     let mut out = Vec::new();
     let mut profile = CalibrationProfile::identity();
@@ -148,17 +199,20 @@ fn stage_figures(mem: &[Sample]) -> Vec<(String, f64)> {
     let mut calibrated = Vec::with_capacity(n);
     out.push((
         "calibrate (K⁻¹(s − b), 3 sensors)".into(),
-        time_per_sample(n, || calibrated.extend(mem.iter().map(|s| applier.apply(s)))),
+        time_per_sample(n, reps, || {
+            calibrated.clear();
+            calibrated.extend(mem.iter().map(|s| applier.apply(s)));
+        }),
     ));
     let mounting = detect_vertical(mem.first().map(|s| s.acc_g).unwrap_or([0.0, 0.0, 1.0]));
     let body: Vec<Sample> = calibrated.iter().map(|s| mounting.apply(s)).collect();
     let dt = |i: usize| if i == 0 { 0.02 } else { body[i].t_s - body[i - 1].t_s };
     let mut quats = Vec::with_capacity(n);
     for method in [Method::Imu, Method::Marg] {
-        let mut f = OrientationFilter::new(method, 0.03);
-        f.initialise(body[0].acc_g, body[0].mag_ut);
-        quats.clear();
-        let v = time_per_sample(n, || {
+        let v = time_per_sample(n, reps, || {
+            let mut f = OrientationFilter::new(method, 0.03);
+            f.initialise(body[0].acc_g, body[0].mag_ut);
+            quats.clear();
             for (i, s) in body.iter().enumerate() {
                 quats.push(f.update(s, dps_to_rad(s.gyr_dps), dt(i)));
             }
@@ -168,16 +222,18 @@ fn stage_figures(mem: &[Sample]) -> Vec<(String, f64)> {
     let mut heading = Vec::with_capacity(n);
     out.push((
         "heading (12 vectors)".into(),
-        time_per_sample(n, || {
+        time_per_sample(n, reps, || {
             let mut h = HeadingTracker::new();
+            heading.clear();
             heading.extend(quats.iter().map(|q| h.update(q)));
         }),
     ));
     let mut events = Vec::new();
     out.push((
         "counters (8)".into(),
-        time_per_sample(n, || {
+        time_per_sample(n, reps, || {
             let mut c = TurnCounters::new(&CounterParams::default());
+            events.clear();
             for (s, &h) in body.iter().zip(&heading) {
                 c.push(s.t_s, h, &mut events);
             }
@@ -185,11 +241,12 @@ fn stage_figures(mem: &[Sample]) -> Vec<(String, f64)> {
     ));
     for method in [Method::Imu, Method::Marg] {
         let mut events = Vec::new();
-        let v = time_per_sample(n, || {
+        let v = time_per_sample(n, reps, || {
             let mut f = OrientationFilter::new(method, 0.03);
             f.initialise(body[0].acc_g, body[0].mag_ut);
             let mut h = HeadingTracker::new();
             let mut c = TurnCounters::new(&CounterParams::default());
+            events.clear();
             for (i, s) in body.iter().enumerate() {
                 let q = f.update(s, dps_to_rad(s.gyr_dps), dt(i));
                 c.push(s.t_s, h.update(&q), &mut events);
@@ -199,13 +256,13 @@ fn stage_figures(mem: &[Sample]) -> Vec<(String, f64)> {
         // As `analyze` runs them: heading and counters LAG samples behind the filter, so they
         // overlap with its dependency chain (core/src/pipeline/lag.rs).
         const LAG: usize = 8;
-        let mut events = Vec::new();
-        let v = time_per_sample(n, || {
+        let v = time_per_sample(n, reps, || {
             let mut f = OrientationFilter::new(method, 0.03);
             f.initialise(body[0].acc_g, body[0].mag_ut);
             let mut h = HeadingTracker::new();
             let mut c = TurnCounters::new(&CounterParams::default());
             let mut ring = [(0.0, rotometer_core::orientation::Quaternion::IDENTITY); LAG];
+            events.clear();
             for (i, s) in body.iter().enumerate() {
                 let q = f.update(s, dps_to_rad(s.gyr_dps), dt(i));
                 let slot = &mut ring[i % LAG];
@@ -222,6 +279,16 @@ fn stage_figures(mem: &[Sample]) -> Vec<(String, f64)> {
         out.push((format!("fusion {method} + heading + counters, lag {LAG}"), v));
     }
     out
+}
+
+/// The run with the median time, carrying the largest peak RSS of all runs (memory does not
+/// drift with the machine's speed; the largest is the figure to hold against the target).
+fn median_run(mut runs: Vec<ChildFigures>) -> ChildFigures {
+    let peak = runs.iter().map(|c| c.peak_rss_mb).fold(0.0, f64::max);
+    runs.sort_by(|a, b| a.elapsed_s.total_cmp(&b.elapsed_s));
+    let mut m = runs.swap_remove(runs.len() / 2);
+    m.peak_rss_mb = peak;
+    m
 }
 
 fn run_child(mode: &str, file: &Path) -> anyhow::Result<ChildFigures> {

@@ -20,13 +20,13 @@
 //! `h = R m`). One gradient step `∇f = Jᵀf` is normalised and subtracted from the gyroscope's
 //! quaternion rate with gain β, then the quaternion is integrated over `dt` and renormalised.
 //!
-//! # Why the code looks different from the textbook form (speed, same arithmetic)
+//! # Why the code looks different from the textbook form (speed; the same result up to rounding)
 //!
 //! The filter is a chain: every step needs the previous step's result, so its speed is the
 //! *latency* of one step, not the number of operations. The textbook step has four square
 //! roots and three divisions on that chain (`b_x`, `|∇f|`, `|q|`, plus `1/|q|` before the next
 //! step can use `q`). Three algebraic rearrangements, exact up to rounding, take every division
-//! and all but one square root off it:
+//! off it and leave one square root on it (two for MARG):
 //!
 //! 1. **No normalisation on the chain.** The state kept between steps is a positive multiple
 //!    `r` of the unit quaternion `q̂ = r/|r|`, with `n² = |r|²`. Every term of `f` and `J` is a
@@ -45,11 +45,12 @@
 //!    `b_x² = h_x² + h_y²` only, so the square root `b_x` runs in parallel with them.
 //!
 //! The result agrees with `ahrs` to ~1e-15 per step (rounding); the oracle test bounds the
-//! difference over hundreds of steps at 1e-9. Session 5, the IMU step alone on the first
-//! million samples of the bench day (`core/examples` probe, 15 alternating runs): median 56 →
-//! 42 ns per sample with rearrangement 1 without divisions (the division `β·dt/|s|` and the
-//! normalisation `1/|r|` had been two square-root-and-division pairs in series on the chain).
-//! `core/benches/fusion.rs` measures the filter.
+//! difference over hundreds of steps at 1e-9. Session 5, the IMU step alone over the first
+//! million samples of the bench day (a throwaway probe, the old and the new arithmetic
+//! alternating 15 times): median 56 → 42 ns per sample; the division `β·dt/|s|` and the
+//! normalisation `1/|r|` had been two square-root-and-division pairs in series on the chain.
+//! On the whole `analyze` of the day the change is within the noise (the loop there is bound by
+//! its instruction count, not by this chain). `core/benches/fusion.rs` measures the filter.
 
 use super::quaternion::Quaternion;
 use crate::sample::Vec3;

@@ -104,17 +104,24 @@ def main():
         # in the data directory's file system, hash it (SHA-256), fsync — in one process. Taken
         # before the upload and again after its job (this machine's disk and CPU speed drift
         # over minutes), and the upload compared with their mean.
-        import hashlib
-        def disk_reference():
+        # The second reference ("overlapped") also syncs every 16 MiB on a second thread while
+        # it copies, as the server's staging writer does: the fairer bar for an upload that
+        # overlaps the disk's writeback with the transfer.
+        import hashlib, threading
+        def disk_reference(overlap=False):
             t = time.time()
             h = hashlib.sha256()
-            with open(big, "rb") as src, open(os.path.join(tmp, "copy.tmp"), "wb") as dst:
+            with open(big, "rb") as src, open(os.path.join(tmp, "copy.tmp"), "wb", buffering=0) as dst:
+                syncer, since = None, 0
                 while chunk := src.read(1 << 20):
-                    h.update(chunk); dst.write(chunk)
-                dst.flush(); os.fsync(dst.fileno())
+                    h.update(chunk); dst.write(chunk); since += len(chunk)
+                    if overlap and since >= 16 << 20 and (syncer is None or not syncer.is_alive()):
+                        syncer = threading.Thread(target=os.fdatasync, args=(dst.fileno(),)); syncer.start(); since = 0
+                if syncer: syncer.join()
+                os.fsync(dst.fileno())
             os.remove(os.path.join(tmp, "copy.tmp"))
             return time.time() - t
-        copy_s = disk_reference()
+        copy_s, over_s = disk_reference(), disk_reference(overlap=True)
         base_rss = rss_kib(srv.pid, "VmRSS")
         cpu0, kids0 = cpu_s(srv.pid), os.times()
         # BENCH_PERF=FILE: record a `perf` profile of the server during the upload only.
@@ -142,7 +149,7 @@ def main():
         t = time.time(); j = wait_job(api, up["job"]["id"]); job_s = time.time() - t
         assert j["state"] == "succeeded", j
         job_peak = rss_kib(srv.pid, "VmHWM")
-        copy2_s = disk_reference()
+        copy2_s, over2_s = disk_reference(), disk_reference(overlap=True)
         t = time.time()
         off = subprocess.run([a.binary, "analyze", "--json", "--method", "imu", big], capture_output=True)
         offline_s = time.time() - t
@@ -152,6 +159,9 @@ def main():
         print(f"disk reference: read + copy + SHA-256 + fsync of the same file in {copy_s:.2f} s = {size/1e6/copy_s:.0f} MB/s "
               f"before the upload, {copy2_s:.2f} s = {size/1e6/copy2_s:.0f} MB/s after its job; "
               f"upload at {100 * (copy_s + copy2_s) / 2 / up_s:.0f} % of their mean speed")
+        print(f"disk reference, overlapped (fdatasync every 16 MiB on a second thread): {over_s:.2f} s = "
+              f"{size/1e6/over_s:.0f} MB/s before, {over2_s:.2f} s = {size/1e6/over2_s:.0f} MB/s after; "
+              f"upload at {100 * (over_s + over2_s) / 2 / up_s:.0f} % of their mean speed")
         print(f"job: {job_s:.2f} s after the upload answered (offline analyze of the same file: {offline_s:.2f} s); "
               f"server peak RSS including the job {job_peak/1024:.0f} MiB; (file generation {gen_s:.0f} s)")
         os.remove(big)

@@ -17,6 +17,17 @@ use std::path::{Path, PathBuf};
 /// Bytes buffered by the staging writer before they go to the file.
 pub const STAGING_BUFFER_BYTES: usize = 1024 * 1024;
 
+/// Bytes written to the staging file between two background `fdatasync` calls.
+///
+/// Why: the kernel starts writing dirty pages back only when they are 30 s old or fill 10 % of
+/// memory, so without this a whole 290 MB upload sat in the page cache until the final
+/// `fsync`, which then waited for all of it (~0.17 s of a ~0.6 s upload on this machine's disk,
+/// with the CPU idle). Syncing what has been written so far on another thread, while the
+/// next batches arrive, overlaps the disk with the transfer; the final `fsync` only waits for
+/// the tail. (`sync_file_range` would start the writeback without waiting, but has no safe
+/// wrapper in the crates used here, and the workspace forbids `unsafe`.)
+pub const BACKGROUND_SYNC_BYTES: u64 = 16 * 1024 * 1024;
+
 /// A committed object.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Committed {
@@ -48,13 +59,21 @@ impl Staged {
 /// the next batch is received; at most one batch is in flight. (`tokio::fs::File` behind a
 /// `BufWriter` copied every byte twice in user space — into the `BufWriter`, then into the
 /// file's own buffer — a few per cent of the server's CPU on a 24-hour upload, which is
-/// CPU-bound on two cores.)
+/// CPU-bound on two cores.) The SHA-256 is computed as the chunks arrive, on the receiving
+/// task: moved into the blocking task with the writes, it made that task the bottleneck
+/// (alternating `scripts/bench-server.sh` runs: 0.85–0.87 s against 0.74–0.75 s per upload).
 #[derive(Debug)]
 pub struct StagingWriter {
     /// The file while no batch is in flight.
     file: Option<std::fs::File>,
     /// The batch being written; gives the file back.
     in_flight: Option<tokio::task::JoinHandle<io::Result<std::fs::File>>>,
+    /// The background `fdatasync` of what was written before it started ([`BACKGROUND_SYNC_BYTES`]).
+    syncing: Option<tokio::task::JoinHandle<io::Result<()>>>,
+    /// Bytes handed to the file when the last background sync started.
+    synced_up_to: u64,
+    /// Bytes handed to the file (written or in flight).
+    handed: u64,
     batch: Vec<Bytes>,
     batch_bytes: usize,
     path: tempfile::TempPath,
@@ -73,6 +92,9 @@ impl StagingWriter {
         Ok(Self {
             file: Some(std_file),
             in_flight: None,
+            syncing: None,
+            synced_up_to: 0,
+            handed: 0,
             batch: Vec::new(),
             batch_bytes: 0,
             path,
@@ -108,10 +130,14 @@ impl StagingWriter {
         }
     }
 
-    /// Waits for the batch in flight, then starts writing the gathered one.
+    /// Waits for the batch in flight, then starts writing the gathered one (and, every
+    /// [`BACKGROUND_SYNC_BYTES`], a background sync of what is written so far).
     async fn send_batch(&mut self) -> io::Result<()> {
         let mut file = self.take_file().await?;
+        // Everything handed over so far is in the file now (the batch in flight is done).
+        self.start_background_sync(&file).await?;
         let batch = std::mem::take(&mut self.batch);
+        self.handed += self.batch_bytes as u64;
         self.batch_bytes = 0;
         self.in_flight = Some(tokio::task::spawn_blocking(move || {
             for chunk in &batch {
@@ -122,10 +148,37 @@ impl StagingWriter {
         Ok(())
     }
 
+    /// Starts an `fdatasync` of `file` on the blocking pool once [`BACKGROUND_SYNC_BYTES`]
+    /// more have been written, unless the previous one is still running. A failed background
+    /// sync fails the upload (at the next batch or at [`Self::finish`]).
+    async fn start_background_sync(&mut self, file: &std::fs::File) -> io::Result<()> {
+        if self.handed - self.synced_up_to < BACKGROUND_SYNC_BYTES {
+            return Ok(());
+        }
+        if let Some(task) = &self.syncing {
+            if !task.is_finished() {
+                return Ok(());
+            }
+            self.wait_background_sync().await?;
+        }
+        let dup = file.try_clone()?;
+        self.synced_up_to = self.handed;
+        self.syncing = Some(tokio::task::spawn_blocking(move || dup.sync_data()));
+        Ok(())
+    }
+
+    async fn wait_background_sync(&mut self) -> io::Result<()> {
+        match self.syncing.take() {
+            Some(task) => task.await.map_err(io::Error::other)?,
+            None => Ok(()),
+        }
+    }
+
     /// Writes what is left, syncs the file; returns what was received.
     pub async fn finish(mut self) -> io::Result<Staged> {
         self.send_batch().await?;
         let file = self.take_file().await?;
+        self.wait_background_sync().await?;
         tokio::task::spawn_blocking(move || file.sync_all())
             .await
             .map_err(io::Error::other)??;
@@ -338,6 +391,44 @@ mod tests {
         assert_eq!(staged.size, all.len() as u64);
         assert_eq!(staged.sha256, hex::encode(sha2::Sha256::digest(&all)));
         assert_eq!(std::fs::read(staged.path()).unwrap(), all);
+    }
+
+    /// An upload long enough for background syncs: they start while batches are still being
+    /// written, and the staged bytes and digest are exactly what was sent.
+    #[tokio::test]
+    async fn background_syncs_run_during_a_long_upload() {
+        use sha2::Digest;
+        let dir = tempfile::tempdir().unwrap();
+        let mut w = StagingWriter::new(dir.path()).await.unwrap();
+        let total = 2 * BACKGROUND_SYNC_BYTES as usize + 3 * STAGING_BUFFER_BYTES + 777;
+        let mut hasher = sha2::Sha256::new();
+        let mut sent = 0usize;
+        let mut k = 0u64;
+        let mut first_sync_at = None;
+        while sent < total {
+            let len = (64 * 1024 + (k as usize * 4099) % 9000).min(total - sent);
+            let chunk: Vec<u8> = (0..len)
+                .map(|i| (i as u64 ^ k.wrapping_mul(0x9e37_79b9)) as u8)
+                .collect();
+            hasher.update(&chunk);
+            sent += len;
+            w.write(Bytes::from(chunk)).await.unwrap();
+            if first_sync_at.is_none() && w.synced_up_to > 0 {
+                first_sync_at = Some(sent);
+            }
+            k += 1;
+        }
+        let first = first_sync_at.expect("a background sync started");
+        assert!(
+            first < total - STAGING_BUFFER_BYTES,
+            "first sync only at {first} of {total} bytes"
+        );
+        let staged = w.finish().await.unwrap();
+        assert_eq!(staged.size, total as u64);
+        assert_eq!(staged.sha256, hex::encode(hasher.finalize()));
+        let on_disk = std::fs::read(staged.path()).unwrap();
+        assert_eq!(on_disk.len(), total);
+        assert_eq!(hex::encode(sha2::Sha256::digest(&on_disk)), staged.sha256);
     }
 
     #[tokio::test]

@@ -364,3 +364,44 @@ fn peak_rss_kb() -> anyhow::Result<u64> {
         .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
         .context("VmHWM not found in /proc/self/status")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(elapsed_s: f64, peak_rss_mb: f64) -> ChildFigures {
+        ChildFigures {
+            elapsed_s,
+            peak_rss_mb,
+            turns: 563,
+        }
+    }
+
+    /// The reported run is the one with the median time; its memory is the largest of all.
+    #[test]
+    fn median_run_takes_the_middle_time_and_the_largest_memory() {
+        let m = median_run(vec![
+            run(1.3, 19.0),
+            run(0.8, 21.5),
+            run(0.9, 19.2),
+            run(1.0, 19.1),
+            run(0.7, 19.3),
+        ]);
+        assert_eq!(m.elapsed_s, 0.9);
+        assert_eq!(m.peak_rss_mb, 21.5);
+        assert_eq!(median_run(vec![run(2.0, 1.0)]).elapsed_s, 2.0);
+    }
+
+    /// Every pass is timed: the median lies within the range, and `f` runs `reps` times.
+    #[test]
+    fn rates_are_the_median_and_range_of_every_pass() {
+        let mut calls = 0;
+        let r = time_per_sample(1000, 7, || {
+            calls += 1;
+            std::thread::sleep(std::time::Duration::from_micros(200 * calls));
+        });
+        assert_eq!(calls, 7);
+        assert!(r.min <= r.median && r.median <= r.max, "{r:?}");
+        assert!(r.max > r.min, "{r:?}");
+    }
+}

@@ -5,7 +5,7 @@ and cohort-summary latency over 200 participants x 7 recordings. Talks to 127.0.
 Usage: scripts/bench-server.sh  (builds the release binary, then runs this)
        scripts/bench-server.py BINARY [--hours 24] [--participants 200] [--recordings 7]
 """
-import argparse, json, math, os, re, signal, subprocess, sys, tempfile, time, urllib.request
+import argparse, json, math, os, re, shutil, signal, subprocess, sys, tempfile, time, urllib.request
 
 def gen_csv(path, seconds, rate_hz, seed, yaw_dps=20.0):
     """A canonical CSV: standing, turning about z now and then; `seed` makes the bytes unique.
@@ -193,6 +193,8 @@ def main():
               f"p50 {p(0.50):.1f} ms, p99 {p(0.99):.1f} ms, max {lat[-1]:.1f} ms")
     finally:
         srv.terminate(); srv.wait(timeout=60)
+        # The data directory holds the stored recordings (~565 MB a run): never leave it.
+        shutil.rmtree(tmp, ignore_errors=True)
 
 if __name__ == "__main__":
     main()

@@ -348,7 +348,13 @@ impl Processor {
             t_s: s.t_s,
             acc_g: self.mounting.to_body(s.acc_g),
             gyr_dps: self.mounting.to_body(gyr),
-            mag_ut: s.mag_ut.map(|m| self.mounting.to_body(m)),
+            // Only MARG and MAG read the magnetometer: IMU and RAW skip its rotation (a 3×3
+            // product per sample, ~1 % of the day's instructions).
+            mag_ut: if self.filter.method.uses_magnetometer() {
+                s.mag_ut.map(|m| self.mounting.to_body(m))
+            } else {
+                None
+            },
         };
         let (mut break_heading, mut reset_counters) = (false, false);
         match self.prev_t {

@@ -15,7 +15,10 @@
 //! have their fields written out too (no field counter). Session 4, on a 300 000-line slice of
 //! the bench day under `valgrind --tool=cachegrind` (exact instruction counts, immune to this
 //! machine's speed drift): the whole `analyze` went from 750 M to 633 M instructions, the parse
-//! from ~1 200 to ~815 per line. Also tried in session 4: a per-column field shape (integer
+//! from ~1 200 to ~815 per line. Session 5: a line with 512 bytes ahead in the buffer reads its
+//! fields from that window with masked field starts (see [`FIELD_START_LIMIT`]), one bounds
+//! check per line instead of two per field: 548 M → 533 M instructions on the same slice, the
+//! parse ~745 → ~697 per line (`bench --child same`). Also tried in session 4: a per-column field shape (integer
 //! digits, dot, decimals, learnt from the column's last field; 89–100 % of fields repeat it)
 //! checked with one 8-byte load and word operations, digits converted by Lemire's method, the
 //! next field's start taken from the shape rather than from the loaded bytes. Bit-identical,
@@ -176,15 +179,29 @@ fn plain_decimal_near_end(b: &[u8], i: usize) -> Option<(f64, usize)> {
     Some((signed(m, decimals, neg), end))
 }
 
-/// The fields of a line of constant width: `fields!(b, out; 0 1 …; last)` parses the listed
-/// slots as fields ended by `,` and the last as the field that ends the line.
+/// The fields of a line of constant width: `fields!(sep, last, b, out; 0 1 …; k)` parses the
+/// listed slots with `sep` (a field ended by `,`) and slot `k` with `last` (the field that
+/// ends the line).
 macro_rules! fields {
-    ($b:ident, $out:ident; $($k:literal)*; $last:literal) => {{
+    ($sep:ident, $last:ident, $b:ident, $out:ident; $($k:literal)*; $end:literal) => {{
         let mut i = 0;
-        $( i = separated($b, i, &mut $out[$k])?; )*
-        last_field($b, i, &mut $out[$last])
+        $( i = $sep($b, i, &mut $out[$k])?; )*
+        $last($b, i, &mut $out[$end])
     }};
 }
+
+/// Bytes a line needs in the buffer for the windowed path of [`plain_line`]: every field
+/// start of an accepted line is below [`FIELD_START_LIMIT`], plus a field's [`WINDOW`], plus the
+/// line end, rounded up to a power of two.
+const LINE_WINDOW: usize = 512;
+
+/// Bound on the start of a field of a line the fast path accepts: an accepted field has at most
+/// [`MAX_DIGITS`] digits, so with its sign, dot and separator at most 18 bytes, and the tenth
+/// field starts at most 9 · 18 = 162 bytes into the line. Masking a field start with
+/// `FIELD_START_LIMIT − 1` therefore never changes it, and lets the compiler see that every
+/// read of that field stays inside the [`LINE_WINDOW`]: one bounds check per line instead of
+/// two per field.
+const FIELD_START_LIMIT: usize = 256;
 
 /// Parses one line of exactly `n` (1..=10) plain decimal fields separated by `,` and ended by
 /// `\n` or `\r\n`, starting at `b[0]`, into `out[..n]`. Returns the bytes consumed including
@@ -192,13 +209,52 @@ macro_rules! fields {
 ///
 /// The canonical widths (7 columns without a magnetometer, 10 with) have their field sequence
 /// written out: each field's slot and whether it ends with `,` or the line end are constants,
-/// so there is no field counter, slot index or per-field "is this the last one" test.
+/// so there is no field counter, slot index or per-field "is this the last one" test. Lines
+/// with [`LINE_WINDOW`] bytes ahead in the buffer (all but the last few of a read block) read
+/// their fields from that window without per-field bounds checks.
 #[inline]
 pub(crate) fn plain_line(b: &[u8], n: usize, out: &mut [f64; 10]) -> Option<usize> {
+    if let Some(w) = b.first_chunk::<LINE_WINDOW>() {
+        return match n {
+            10 => fields!(separated_w, last_field_w, w, out; 0 1 2 3 4 5 6 7 8; 9),
+            7 => fields!(separated_w, last_field_w, w, out; 0 1 2 3 4 5; 6),
+            _ => any_line(b, n, out),
+        };
+    }
     match n {
-        10 => fields!(b, out; 0 1 2 3 4 5 6 7 8; 9),
-        7 => fields!(b, out; 0 1 2 3 4 5; 6),
+        10 => fields!(separated, last_field, b, out; 0 1 2 3 4 5 6 7 8; 9),
+        7 => fields!(separated, last_field, b, out; 0 1 2 3 4 5; 6),
         _ => any_line(b, n, out),
+    }
+}
+
+/// The field starting at `i` of a line window: its value and the index after it.
+#[inline(always)]
+fn windowed_field(w: &[u8; LINE_WINDOW], i: usize) -> Option<(f64, usize)> {
+    debug_assert!(i < FIELD_START_LIMIT);
+    let i = i & (FIELD_START_LIMIT - 1);
+    let (v, len) = plain_decimal_window(w[i..i + WINDOW].try_into().ok()?)?;
+    // `len ≤ 17` for an accepted field (see FIELD_START_LIMIT): `j < LINE_WINDOW`.
+    Some((v, (i + len) & (LINE_WINDOW - 1)))
+}
+
+/// [`separated`] on a line window.
+#[inline(always)]
+fn separated_w(w: &[u8; LINE_WINDOW], i: usize, slot: &mut f64) -> Option<usize> {
+    let (v, j) = windowed_field(w, i)?;
+    *slot = v;
+    (w[j] == b',').then_some(j + 1)
+}
+
+/// [`last_field`] on a line window.
+#[inline(always)]
+fn last_field_w(w: &[u8; LINE_WINDOW], i: usize, slot: &mut f64) -> Option<usize> {
+    let (v, j) = windowed_field(w, i)?;
+    *slot = v;
+    match w[j] {
+        b'\n' => Some(j + 1),
+        b'\r' if w[(j + 1) & (LINE_WINDOW - 1)] == b'\n' => Some(j + 2),
+        _ => None,
     }
 }
 
@@ -236,19 +292,28 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// The fast path on `line`: bytes consumed and values. Run twice — as given (fields near
-    /// the end of the buffer take the bounds-checked loop) and followed by 200 bytes of `x`
-    /// (every field has a [`WINDOW`]: the unrolled steps) — and both must agree; `x` ends any
-    /// field and is no line end, as the end of the buffer is.
+    /// The fast path on `line`: bytes consumed and values. Run three times — as given (fields
+    /// near the end of the buffer take the bounds-checked loop), followed by 200 bytes of `x`
+    /// (every field has a [`WINDOW`]: the unrolled steps) and by 600 (the line has a
+    /// [`LINE_WINDOW`]: no per-field bounds checks) — and all must agree; `x` ends any field
+    /// and is no line end, as the end of the buffer is.
     fn both(line: &[u8], n: usize) -> Option<(usize, [f64; 10])> {
-        let mut a = [0.0; 10];
-        let short = plain_line(line, n, &mut a).map(|c| (c, a));
-        let mut padded = line.to_vec();
-        padded.extend_from_slice(&[b'x'; 200]);
-        let mut b = [0.0; 10];
-        let long = plain_line(&padded, n, &mut b).map(|c| (c, b));
+        let run = |pad: usize| {
+            let mut padded = line.to_vec();
+            padded.extend(std::iter::repeat_n(b'x', pad));
+            let mut v = [0.0; 10];
+            plain_line(&padded, n, &mut v).map(|c| (c, v))
+        };
+        let short = run(0);
         let bits = |r: &Option<(usize, [f64; 10])>| r.map(|(c, v)| (c, v.map(f64::to_bits)));
-        assert_eq!(bits(&short), bits(&long), "{:?}", String::from_utf8_lossy(line));
+        for pad in [200, 600] {
+            assert_eq!(
+                bits(&short),
+                bits(&run(pad)),
+                "pad {pad}: {:?}",
+                String::from_utf8_lossy(line)
+            );
+        }
         short
     }
 

@@ -46,19 +46,29 @@
 /// Most digits a field may have here: `10^15 < 2^53`, so the mantissa is exact.
 const MAX_DIGITS: usize = 15;
 
-/// Exact powers of ten as `f64` (every `10^e` with `e ≤ 22` is representable exactly).
-const POW10: [f64; 23] = [
-    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20,
-    1e21, 1e22,
-];
+/// Exact powers of ten as `f64` (every `10^e` with `e ≤ 22` is representable exactly), and
+/// their negatives: `POW10[neg][e] = ±10^e`.
+const POW10: [[f64; 23]; 2] = {
+    let mut t = [[0.0; 23]; 2];
+    let mut p = 1.0;
+    let mut e = 0;
+    while e < 23 {
+        t[0][e] = p;
+        t[1][e] = -p;
+        p *= 10.0;
+        e += 1;
+    }
+    t
+};
 
 /// `±m / 10^decimals`, exact operands (`m < 2^53`, `decimals ≤ 22`): correctly rounded.
 #[inline(always)]
 fn signed(m: u64, decimals: usize, neg: bool) -> f64 {
     // `m < 2^53` fits i64; the signed conversion is one instruction, the unsigned one several.
-    let v = m as i64 as f64 / POW10[decimals];
-    // The sign as a bit, not a branch: signs of successive fields are unpredictable.
-    f64::from_bits(v.to_bits() | ((neg as u64) << 63))
+    // The sign comes with the divisor: IEEE division is symmetric in sign, so `m / −10^e` is
+    // exactly `−(m / 10^e)` (and −0.0 for m = 0), with no branch (signs of successive fields
+    // are unpredictable) and no bit operations on the result.
+    m as i64 as f64 / POW10[neg as usize][decimals]
 }
 
 /// Reads decimal digits from `b[i..]` into `m`; returns the index after the last digit.

@@ -70,10 +70,8 @@ pub struct StagingWriter {
     in_flight: Option<tokio::task::JoinHandle<io::Result<std::fs::File>>>,
     /// The background `fdatasync` of what was written before it started ([`BACKGROUND_SYNC_BYTES`]).
     syncing: Option<tokio::task::JoinHandle<io::Result<()>>>,
-    /// Bytes handed to the file when the last background sync started.
+    /// Bytes in the file when the last background sync started.
     synced_up_to: u64,
-    /// Bytes handed to the file (written or in flight).
-    handed: u64,
     batch: Vec<Bytes>,
     batch_bytes: usize,
     path: tempfile::TempPath,
@@ -94,7 +92,6 @@ impl StagingWriter {
             in_flight: None,
             syncing: None,
             synced_up_to: 0,
-            handed: 0,
             batch: Vec::new(),
             batch_bytes: 0,
             path,
@@ -134,10 +131,11 @@ impl StagingWriter {
     /// [`BACKGROUND_SYNC_BYTES`], a background sync of what is written so far).
     async fn send_batch(&mut self) -> io::Result<()> {
         let mut file = self.take_file().await?;
-        // Everything handed over so far is in the file now (the batch in flight is done).
-        self.start_background_sync(&file).await?;
+        // Everything received before the gathered batch is in the file now (the batch in
+        // flight is done).
+        let written = self.size - self.batch_bytes as u64;
+        self.start_background_sync(&file, written).await?;
         let batch = std::mem::take(&mut self.batch);
-        self.handed += self.batch_bytes as u64;
         self.batch_bytes = 0;
         self.in_flight = Some(tokio::task::spawn_blocking(move || {
             for chunk in &batch {
@@ -151,8 +149,8 @@ impl StagingWriter {
     /// Starts an `fdatasync` of `file` on the blocking pool once [`BACKGROUND_SYNC_BYTES`]
     /// more have been written, unless the previous one is still running. A failed background
     /// sync fails the upload (at the next batch or at [`Self::finish`]).
-    async fn start_background_sync(&mut self, file: &std::fs::File) -> io::Result<()> {
-        if self.handed - self.synced_up_to < BACKGROUND_SYNC_BYTES {
+    async fn start_background_sync(&mut self, file: &std::fs::File, written: u64) -> io::Result<()> {
+        if written - self.synced_up_to < BACKGROUND_SYNC_BYTES {
             return Ok(());
         }
         if let Some(task) = &self.syncing {
@@ -162,7 +160,7 @@ impl StagingWriter {
             self.wait_background_sync().await?;
         }
         let dup = file.try_clone()?;
-        self.synced_up_to = self.handed;
+        self.synced_up_to = written;
         self.syncing = Some(tokio::task::spawn_blocking(move || dup.sync_data()));
         Ok(())
     }

@@ -126,13 +126,12 @@ fn digits_unrolled(w: &[u8; 16], m: &mut u64) -> usize {
 }
 
 /// Bytes a field needs after its start for [`plain_decimal_window`]: sign, 16 integer digits,
-/// dot, 16 fraction digits, terminator (35), rounded up. Only the last fields of a read buffer
-/// have fewer and take [`plain_decimal_near_end`].
+/// dot, 16 fraction digits, terminator (35), rounded up. Every field of a line with a
+/// [`LINE_WINDOW`] has them.
 const WINDOW: usize = 40;
 
-/// [`plain_decimal`] on a field with at least [`WINDOW`] bytes from its start: the same
-/// result, with the digits read by [`digits_unrolled`]. Returns the value and the field's
-/// length.
+/// A plain decimal at the start of `w`, its digits read by [`digits_unrolled`]: the same
+/// result as [`plain_decimal_near_end`]. Returns the value and the field's length.
 #[inline(always)]
 fn plain_decimal_window(w: &[u8; WINDOW]) -> Option<(f64, usize)> {
     let neg = w[0] == b'-';
@@ -153,21 +152,11 @@ fn plain_decimal_window(w: &[u8; WINDOW]) -> Option<(f64, usize)> {
     Some((signed(m, decimals, neg), end))
 }
 
-/// Parses a plain decimal starting at `b[i]`. Returns the value and the index of the byte
-/// after it, or `None` when the field is not a plain decimal this path converts exactly.
-#[inline(always)]
-fn plain_decimal(b: &[u8], i: usize) -> Option<(f64, usize)> {
-    match b.get(i..i + WINDOW) {
-        Some(w) => {
-            let (v, len) = plain_decimal_window(w.try_into().ok()?)?;
-            Some((v, i + len))
-        }
-        None => plain_decimal_near_end(b, i),
-    }
-}
-
-/// [`plain_decimal`] for a field less than [`WINDOW`] bytes before the end of the buffer (a
-/// few lines per read block): out of line, so that the seventeen field sites stay small.
+/// Parses a plain decimal starting at `b[i]`, with a bounds check per byte. Returns the value
+/// and the index of the byte after it, or `None` when the field is not a plain decimal this
+/// path converts exactly. For lines without a [`LINE_WINDOW`] ahead (the last few of a read
+/// block) and for widths other than 7 and 10 (which only the tests give): out of line, so
+/// that the field sites stay small.
 #[cold]
 #[inline(never)]
 fn plain_decimal_near_end(b: &[u8], i: usize) -> Option<(f64, usize)> {
@@ -271,7 +260,7 @@ fn last_field_w(w: &[u8; LINE_WINDOW], i: usize, slot: &mut f64) -> Option<usize
 /// A field ended by `,`: stores it, returns where the next field starts.
 #[inline(always)]
 fn separated(b: &[u8], i: usize, slot: &mut f64) -> Option<usize> {
-    let (v, j) = plain_decimal(b, i)?;
+    let (v, j) = plain_decimal_near_end(b, i)?;
     *slot = v;
     (*b.get(j)? == b',').then_some(j + 1)
 }
@@ -279,7 +268,7 @@ fn separated(b: &[u8], i: usize, slot: &mut f64) -> Option<usize> {
 /// The field that ends the line (`\n` or `\r\n`): stores it, returns the bytes consumed.
 #[inline(always)]
 fn last_field(b: &[u8], i: usize, slot: &mut f64) -> Option<usize> {
-    let (v, j) = plain_decimal(b, i)?;
+    let (v, j) = plain_decimal_near_end(b, i)?;
     *slot = v;
     match *b.get(j)? {
         b'\n' => Some(j + 1),
@@ -302,11 +291,11 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// The fast path on `line`: bytes consumed and values. Run three times — as given (fields
-    /// near the end of the buffer take the bounds-checked loop), followed by 200 bytes of `x`
-    /// (every field has a [`WINDOW`]: the unrolled steps) and by 600 (the line has a
-    /// [`LINE_WINDOW`]: no per-field bounds checks) — and all must agree; `x` ends any field
-    /// and is no line end, as the end of the buffer is.
+    /// The fast path on `line`: bytes consumed and values. Run three times — as given (the
+    /// buffer ends with the line: the bounds-checked loop), followed by 200 bytes of `x` (the
+    /// same loop with bytes after the line) and by 600 (the line has a [`LINE_WINDOW`]: the
+    /// unrolled steps, no per-field bounds checks) — and all must agree; `x` ends any field and
+    /// is no line end, as the end of the buffer is.
     fn both(line: &[u8], n: usize) -> Option<(usize, [f64; 10])> {
         let run = |pad: usize| {
             let mut padded = line.to_vec();

@@ -323,6 +323,15 @@ mod tests {
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
+    /// A vector with components uniform in `(−r, r)`.
+    fn uniform3(rng: &mut ChaCha8Rng, r: f64) -> Vec3 {
+        [
+            rng.random_range(-r..r),
+            rng.random_range(-r..r),
+            rng.random_range(-r..r),
+        ]
+    }
+
     /// The state's scale (rearrangement 2) stays near 1 however the steps go: corrections of
     /// every size, gyroscope-only steps at the largest rates (no rescaling by the correction),
     /// MARG steps, and steps where the estimate already agrees with the measurement.
@@ -333,21 +342,9 @@ mod tests {
         let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
         for i in 0..200_000 {
             let rate = if i % 1000 < 500 { 35.0 } else { 0.5 };
-            let g = [
-                rng.random_range(-rate..rate),
-                rng.random_range(-rate..rate),
-                rng.random_range(-rate..rate),
-            ];
-            let a = [
-                rng.random_range(-2.0..2.0),
-                rng.random_range(-2.0..2.0),
-                rng.random_range(-2.0..2.0),
-            ];
-            let m = [
-                rng.random_range(-50.0..50.0),
-                rng.random_range(-50.0..50.0),
-                rng.random_range(-50.0..50.0),
-            ];
+            let g = uniform3(&mut rng, rate);
+            let a = uniform3(&mut rng, 2.0);
+            let m = uniform3(&mut rng, 50.0);
             let dt = rng.random_range(0.001..0.1);
             match i % 7 {
                 0 => f.update_gyro(g, dt),
@@ -382,16 +379,8 @@ mod tests {
                 rng.random_range(-1.0..1.0),
             )
             .normalized();
-            let g = [
-                rng.random_range(-5.0..5.0),
-                rng.random_range(-5.0..5.0),
-                rng.random_range(-5.0..5.0),
-            ];
-            let a = [
-                rng.random_range(-2.0..2.0),
-                rng.random_range(-2.0..2.0),
-                rng.random_range(-2.0..2.0),
-            ];
+            let g = uniform3(&mut rng, 5.0);
+            let a = uniform3(&mut rng, 2.0);
             let (beta, dt) = (0.1, 0.01);
             let mut f = Madgwick::with_quaternion(q0, beta);
             f.update_imu(g, a, dt);

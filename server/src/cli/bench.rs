@@ -84,10 +84,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut mem: Vec<Sample> = Vec::with_capacity(args.stage_samples);
     while mem.len() < args.stage_samples && src.read_block(&mut mem, 8192)? > 0 {}
     mem.truncate(args.stage_samples);
-    let stages = stage_figures(&mem, args.repeat);
+    // At least one pass, whatever `--repeat` says.
+    let reps = args.repeat.max(1);
+    let stages = stage_figures(&mem, reps);
 
     let (mut single, mut threaded) = (Vec::new(), Vec::new());
-    for _ in 0..args.repeat.max(1) {
+    for _ in 0..reps {
         single.push(run_child("single", &args.file)?);
         threaded.push(run_child("threaded", &args.file)?);
     }
@@ -112,7 +114,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "parse canonical CSV: {:.0} MB/s = {:.1} M samples/s",
             f.parse_mb_per_s, f.parse_msamples_per_s
         );
-        println!("median of {} passes (range):", args.repeat.max(1));
+        println!("median of {reps} passes (range):");
         for (name, r) in &f.stages_range_msamples_per_s {
             println!("{name:<44} {:>7.1} M samples/s ({:.1}–{:.1})", r.median, r.min, r.max);
         }

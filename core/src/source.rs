@@ -28,6 +28,38 @@ pub trait SampleSource {
     fn progress(&self) -> Option<f64> {
         None
     }
+
+    /// Reads up to `max` samples as [`read_block`](Self::read_block) does — the same checks,
+    /// the same errors — but keeps only how many there were and their first and last time
+    /// (what a file check needs). `scratch` is a buffer the default uses for the samples;
+    /// readers that can skip converting values override this.
+    fn skim_block(&mut self, scratch: &mut Vec<Sample>, max: usize) -> Result<Skimmed, ReadError> {
+        scratch.clear();
+        self.read_block(scratch, max)?;
+        let mut skimmed = Skimmed::default();
+        for s in scratch.iter() {
+            skimmed.add(s.t_s);
+        }
+        Ok(skimmed)
+    }
+}
+
+/// What [`SampleSource::skim_block`] kept of the samples it read.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Skimmed {
+    /// Samples read (0 at the end of the recording).
+    pub samples: usize,
+    /// Times of the first and last of them, seconds; `None` when there were none.
+    pub span_s: Option<(f64, f64)>,
+}
+
+impl Skimmed {
+    /// Counts one more sample, at `t_s`.
+    #[inline]
+    pub fn add(&mut self, t_s: f64) {
+        self.samples += 1;
+        self.span_s = Some((self.span_s.map_or(t_s, |(first, _)| first), t_s));
+    }
 }
 
 impl<S: SampleSource + ?Sized> SampleSource for Box<S> {
@@ -42,6 +74,9 @@ impl<S: SampleSource + ?Sized> SampleSource for Box<S> {
     }
     fn progress(&self) -> Option<f64> {
         (**self).progress()
+    }
+    fn skim_block(&mut self, scratch: &mut Vec<Sample>, max: usize) -> Result<Skimmed, ReadError> {
+        (**self).skim_block(scratch, max)
     }
 }
 

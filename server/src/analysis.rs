@@ -11,7 +11,7 @@ use rotometer_core::pipeline::{AnalysisConfig, AnalysisError, Observer};
 use rotometer_core::recording::RecordingMeta;
 use rotometer_core::report::AnalysisReport;
 use rotometer_core::sample::Sample;
-use rotometer_core::source::SampleSource;
+use rotometer_core::source::{SampleSource, Skimmed};
 use rotometer_core::source_thread::ThreadedSource;
 use std::path::Path;
 use std::sync::Arc;
@@ -54,6 +54,9 @@ impl SampleSource for ByteProgress {
     fn read_block(&mut self, out: &mut Vec<Sample>, max: usize) -> Result<usize, ReadError> {
         self.inner.read_block(out, max)
     }
+    fn skim_block(&mut self, scratch: &mut Vec<Sample>, max: usize) -> Result<Skimmed, ReadError> {
+        self.inner.skim_block(scratch, max)
+    }
     fn warnings(&self) -> &[Warning] {
         self.inner.warnings()
     }
@@ -95,19 +98,20 @@ pub fn inspect_reader<R: std::io::Read + Send + 'static>(reader: R, name: &str) 
 }
 
 fn inspect_source(mut src: BoxedSource, name: &str, max_samples: Option<u64>) -> Result<Inspection, ReadError> {
-    let mut block: Vec<Sample> = Vec::with_capacity(CHECK_BLOCK_SAMPLES);
+    // Skimmed, not read: the check needs every line checked but keeps no values (a canonical
+    // CSV line's sensor values are then validated, not converted: `formats::line_check`).
+    let mut scratch: Vec<Sample> = Vec::with_capacity(CHECK_BLOCK_SAMPLES);
     let mut samples = 0u64;
     let mut first_t = None;
     let mut last_t = 0.0;
     loop {
-        block.clear();
-        let n = src.read_block(&mut block, CHECK_BLOCK_SAMPLES)?;
-        if n == 0 {
+        let block = src.skim_block(&mut scratch, CHECK_BLOCK_SAMPLES)?;
+        let Some((first, last)) = block.span_s else {
             break;
-        }
-        first_t.get_or_insert(block[0].t_s);
-        last_t = block[n - 1].t_s;
-        samples += n as u64;
+        };
+        first_t.get_or_insert(first);
+        last_t = last;
+        samples += block.samples as u64;
         if let Some(max) = max_samples
             && samples > max
         {

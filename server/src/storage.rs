@@ -52,16 +52,15 @@ impl Staged {
     }
 }
 
-/// Receives an upload chunk by chunk into a staging file, hashing on the way.
+/// Receives an upload chunk by chunk into a staging file, hashing on the way (on another thread).
 ///
 /// Chunks are kept as they arrived (reference-counted [`Bytes`], no copy) until
 /// [`STAGING_BUFFER_BYTES`] have gathered, then written by a blocking task with `std::fs` while
 /// the next batch is received; at most one batch is in flight. (`tokio::fs::File` behind a
 /// `BufWriter` copied every byte twice in user space — into the `BufWriter`, then into the
 /// file's own buffer — a few per cent of the server's CPU on a 24-hour upload, which is
-/// CPU-bound on two cores.) The SHA-256 is computed as the chunks arrive, on the receiving
-/// task: moved into the blocking task with the writes, it made that task the bottleneck
-/// (alternating `scripts/bench-server.sh` runs: 0.85–0.87 s against 0.74–0.75 s per upload).
+/// CPU-bound on two cores.) The SHA-256 is computed on a thread of its own
+/// ([`BackgroundHasher`]).
 #[derive(Debug)]
 pub struct StagingWriter {
     /// The file while no batch is in flight.
@@ -75,8 +74,54 @@ pub struct StagingWriter {
     batch: Vec<Bytes>,
     batch_bytes: usize,
     path: tempfile::TempPath,
-    hasher: Sha256,
+    hasher: BackgroundHasher,
     size: u64,
+}
+
+/// Chunks queued for the [`BackgroundHasher`]; a slower hash slows the upload rather than
+/// buffering it.
+const HASH_QUEUE_CHUNKS: usize = 32;
+
+/// The SHA-256 of the chunks given to it, computed on a thread of the blocking pool.
+///
+/// Why a thread of its own: on the receiving task (session 5) the hash made that task the
+/// longest sequential path of an upload — `perf` of a 24-hour upload: the two threads that
+/// ran it had 49 % of the server's samples, SHA-256 27 % — and inside the blocking task that
+/// writes the batches it made *that* task the bottleneck (0.85–0.87 s against 0.74–0.75 s per
+/// upload). On its own thread it runs beside receiving, writing and the file check.
+#[derive(Debug)]
+struct BackgroundHasher {
+    queue: Option<tokio::sync::mpsc::Sender<Bytes>>,
+    task: tokio::task::JoinHandle<String>,
+}
+
+impl BackgroundHasher {
+    fn start() -> Self {
+        let (queue, mut chunks) = tokio::sync::mpsc::channel::<Bytes>(HASH_QUEUE_CHUNKS);
+        let task = tokio::task::spawn_blocking(move || {
+            let mut hasher = Sha256::new();
+            while let Some(chunk) = chunks.blocking_recv() {
+                hasher.update(&chunk);
+            }
+            hex::encode(hasher.finalize())
+        });
+        Self {
+            queue: Some(queue),
+            task,
+        }
+    }
+
+    /// Queues a chunk (a reference-counted clone, no copy).
+    async fn update(&mut self, chunk: Bytes) -> io::Result<()> {
+        let stopped = || io::Error::other("the hashing thread stopped");
+        self.queue.as_ref().ok_or_else(stopped)?.send(chunk).await.map_err(|_| stopped())
+    }
+
+    /// The hex digest of everything queued.
+    async fn finish(mut self) -> io::Result<String> {
+        self.queue = None;
+        (&mut self.task).await.map_err(io::Error::other)
+    }
 }
 
 impl StagingWriter {
@@ -95,13 +140,13 @@ impl StagingWriter {
             batch: Vec::new(),
             batch_bytes: 0,
             path,
-            hasher: Sha256::new(),
+            hasher: BackgroundHasher::start(),
             size: 0,
         })
     }
 
     pub async fn write(&mut self, chunk: Bytes) -> io::Result<()> {
-        self.hasher.update(&chunk);
+        self.hasher.update(chunk.clone()).await?;
         self.size += chunk.len() as u64;
         self.batch_bytes += chunk.len();
         self.batch.push(chunk);
@@ -181,7 +226,7 @@ impl StagingWriter {
             .await
             .map_err(io::Error::other)??;
         Ok(Staged {
-            sha256: hex::encode(self.hasher.finalize()),
+            sha256: self.hasher.finish().await?,
             size: self.size,
             file: self.path,
         })

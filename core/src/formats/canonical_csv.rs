@@ -9,11 +9,12 @@
 //! over a reused block buffer, `fast-float2` per field), reaches ~3× that, which the 1-second
 //! whole-day target needs. Foreign CSVs, where flexibility matters, go through `csv` (mapped CSV).
 
+use super::line_check::plain_line_check;
 use super::plain_decimal::plain_line;
 use crate::error::{Issue, IssueList, Location, ReadError, Warning};
 use crate::recording::{Format, RecordingMeta};
 use crate::sample::Sample;
-use crate::source::SampleSource;
+use crate::source::{SampleSource, Skimmed};
 use std::io::Read;
 
 /// Column names of the canonical layout, in order.
@@ -327,7 +328,21 @@ impl<R: Read> CanonicalCsvReader<R> {
     #[inline]
     fn accept(&mut self, vals: &[f64; 10], line_no: u64) -> Option<Sample> {
         let n = self.n_cols;
-        let t = vals[0];
+        if !self.accept_time(vals[0], line_no) {
+            return None;
+        }
+        Some(Sample {
+            t_s: vals[0],
+            acc_g: [vals[1], vals[2], vals[3]],
+            gyr_dps: [vals[4], vals[5], vals[6]],
+            mag_ut: (n == 10).then_some([vals[7], vals[8], vals[9]]),
+        })
+    }
+
+    /// Checks a line's timestamp against the previous line's (an issue when it does not
+    /// increase) and remembers it.
+    #[inline]
+    fn accept_time(&mut self, t: f64, line_no: u64) -> bool {
         if let Some(prev) = self.prev_t
             && t <= prev
         {
@@ -337,15 +352,34 @@ impl<R: Read> CanonicalCsvReader<R> {
                 format!("timestamp goes backwards: {t} after {prev}")
             };
             self.push_issue(line_no, Some(0), reason);
-            return None;
+            return false;
         }
         self.prev_t = Some(t);
-        Some(Sample {
-            t_s: t,
-            acc_g: [vals[1], vals[2], vals[3]],
-            gyr_dps: [vals[4], vals[5], vals[6]],
-            mag_ut: (n == 10).then_some([vals[7], vals[8], vals[9]]),
-        })
+        true
+    }
+
+    /// The next line through the general paths (the plain-decimal fast path, then the full
+    /// parser that reports problems): its sample, nothing (a blank or bad line), or the end.
+    #[inline(always)]
+    fn next_sample(&mut self, vals: &mut [f64; 10]) -> Result<Next, ReadError> {
+        // Fast path: a complete line of plain decimals (nearly every line of a day).
+        if let Some(len) = plain_line(&self.buf[self.pos..self.end], self.n_cols, vals) {
+            let line_no = self.line;
+            self.line += 1;
+            self.pos += len;
+            return Ok(self.accept(vals, line_no).map_or(Next::Nothing, Next::Sample));
+        }
+        let Some((s, e)) = self.next_line()? else {
+            self.finished = true;
+            std::mem::take(&mut self.issues).into_result(&self.meta.source)?;
+            return Ok(Next::End);
+        };
+        let line_no = self.line;
+        self.line += 1;
+        if s == e || self.buf[s..e].iter().all(u8::is_ascii_whitespace) {
+            return Ok(Next::Nothing);
+        }
+        Ok(self.parse_line(s, e, line_no).map_or(Next::Nothing, Next::Sample))
     }
 
     fn push_issue(&mut self, line: u64, field: Option<usize>, reason: String) {
@@ -359,6 +393,14 @@ impl<R: Read> CanonicalCsvReader<R> {
             reason,
         });
     }
+}
+
+/// What the next line of the file gave.
+enum Next {
+    Sample(Sample),
+    /// A blank line, or one with problems (recorded in the issue list).
+    Nothing,
+    End,
 }
 
 #[inline]
@@ -386,33 +428,45 @@ impl<R: Read> SampleSource for CanonicalCsvReader<R> {
         let mut n = 0;
         let mut vals = [0.0f64; 10];
         while n < max {
-            // Fast path: a complete line of plain decimals (nearly every line of a day).
-            if let Some(len) = plain_line(&self.buf[self.pos..self.end], self.n_cols, &mut vals) {
-                let line_no = self.line;
-                self.line += 1;
-                self.pos += len;
-                if let Some(sample) = self.accept(&vals, line_no) {
+            match self.next_sample(&mut vals)? {
+                Next::Sample(sample) => {
                     out.push(sample);
                     n += 1;
                 }
-                continue;
-            }
-            let Some((s, e)) = self.next_line()? else {
-                self.finished = true;
-                std::mem::take(&mut self.issues).into_result(&self.meta.source)?;
-                break;
-            };
-            let line_no = self.line;
-            self.line += 1;
-            if s == e || self.buf[s..e].iter().all(u8::is_ascii_whitespace) {
-                continue;
-            }
-            if let Some(sample) = self.parse_line(s, e, line_no) {
-                out.push(sample);
-                n += 1;
+                Next::Nothing => {}
+                Next::End => break,
             }
         }
         Ok(n)
+    }
+
+    /// The upload check's read: lines that [`plain_line_check`] vouches for only have their
+    /// timestamp converted (the rest of the line is checked on bit masks); every other line
+    /// takes [`read_block`](SampleSource::read_block)'s paths, so the same lines are refused
+    /// with the same messages.
+    fn skim_block(&mut self, _scratch: &mut Vec<Sample>, max: usize) -> Result<Skimmed, ReadError> {
+        let mut skimmed = Skimmed::default();
+        if self.finished {
+            return Ok(skimmed);
+        }
+        let mut vals = [0.0f64; 10];
+        while skimmed.samples < max {
+            if let Some((t, len)) = plain_line_check(&self.buf[self.pos..self.end], self.n_cols) {
+                let line_no = self.line;
+                self.line += 1;
+                self.pos += len;
+                if self.accept_time(t, line_no) {
+                    skimmed.add(t);
+                }
+                continue;
+            }
+            match self.next_sample(&mut vals)? {
+                Next::Sample(sample) => skimmed.add(sample.t_s),
+                Next::Nothing => {}
+                Next::End => break,
+            }
+        }
+        Ok(skimmed)
     }
 
     fn warnings(&self) -> &[Warning] {
@@ -514,5 +568,75 @@ mod tests {
         while r.read_block(&mut out, 3).unwrap() > 0 {}
         assert_eq!(out.len(), 5000);
         assert_eq!(out[4999].acc_g[0], (4999 % 7) as f64);
+    }
+
+    /// Counts, span and error of a whole read by `skim_block` in blocks of `max`.
+    fn skim(text: &str, max: usize) -> Result<(usize, Option<(f64, f64)>), ReadError> {
+        let mut r = CanonicalCsvReader::new(text.as_bytes(), "test.csv")?;
+        let (mut n, mut span) = (0, None::<(f64, f64)>);
+        loop {
+            let k = r.skim_block(&mut Vec::new(), max)?;
+            if k.samples == 0 {
+                return Ok((n, span));
+            }
+            n += k.samples;
+            let (first, last) = k.span_s.unwrap();
+            span = Some((span.map_or(first, |s| s.0), last));
+        }
+    }
+
+    #[test]
+    fn skimming_finds_what_reading_finds() {
+        // Over 1 MiB, so lines cross the reader's block boundaries; odd lines of every kind
+        // the fast check leaves to the full path.
+        let odd = [
+            "",
+            "T,abc,0,1,0,0,0,1,1,1",
+            "T,0,0,inf,0,0,0,1,1,1",
+            "T,0,0,1,0,0",
+            "T,0,0,1,0,0,0,1,1,1\r",
+            "T,-123456789.12345,0,1,0,0,0,1,1,1",
+            "T,1e-3,0,1,0,0,0,1,1,1",
+            "T,0,0,1,0,0,0,123456789.1234,123456789.1234,123456789.1234456789.1",
+            "T,0,0,1,0,0,0,123456789.1234,123456789.1234,-123456789.12345",
+            "   ",
+        ];
+        let line = |i: usize| format!("{:.3},{},-0.0195,0.0468,2.317,-0.488,-0.061,-36.20,-24.70,-18.90", i as f64 * 0.01, i % 7);
+        let mut clean = HEADER10.to_string();
+        for i in 0..20_000 {
+            clean.push_str(&line(i));
+            clean.push_str(if i % 3 == 0 { "\r\n" } else { "\n" });
+        }
+        let mut texts = vec![clean.clone()];
+        for (k, bad) in odd.iter().enumerate() {
+            let mut t = HEADER10.to_string();
+            for i in 0..20_000 {
+                if i == 1000 + 1700 * k || i == 14_950 + k {
+                    t.push_str(&bad.replace('T', &format!("{:.3}", i as f64 * 0.01 - 0.005)));
+                    t.push('\n');
+                }
+                t.push_str(&line(i));
+                t.push('\n');
+            }
+            texts.push(t);
+        }
+        // Its time between the lines around it (`T`): the odd lines with good values are fine.
+        // A time that goes backwards, and one that repeats, far from the start.
+        texts.push(clean.replacen("150.000,", "149.000,", 1));
+        texts.push(clean.replacen("150.000,", "149.990,", 1));
+        for text in &texts {
+            let want = read(text).map(|s| (s.len(), s.first().map(|f| (f.t_s, s[s.len() - 1].t_s))));
+            for max in [7, 4096] {
+                let got = skim(text, max);
+                match (&want, &got) {
+                    (Ok(w), Ok(g)) => assert_eq!(w, g),
+                    (Err(w), Err(g)) => assert_eq!(w.to_string(), g.to_string()),
+                    _ => panic!("read {want:?}, skim {got:?}"),
+                }
+            }
+        }
+        assert_eq!(skim(&texts[0], 4096).unwrap(), (20_000, Some((0.0, 199.99))));
+        let accepted: Vec<bool> = texts.iter().map(|t| read(t).is_ok()).collect();
+        assert_eq!(accepted, [true, true, false, false, false, true, true, true, false, true, true, false, false]);
     }
 }

@@ -14,6 +14,7 @@ pub mod timefmt;
 pub mod warnings;
 
 mod canonical_bridge;
+mod line_check;
 mod plain_decimal;
 
 pub use canonical_csv::CanonicalCsvReader;
@@ -25,7 +26,7 @@ pub use mapped_csv::{MappedCsvReader, Mapping, MappingError};
 use crate::error::{Issue, Location, ReadError, Warning};
 use crate::recording::RecordingMeta;
 use crate::sample::Sample;
-use crate::source::SampleSource;
+use crate::source::{SampleSource, Skimmed};
 use serde::{Deserialize, Serialize};
 use std::io::{Cursor, Read};
 use std::path::Path;
@@ -97,6 +98,9 @@ impl SampleSource for Wrapped {
     }
     fn read_block(&mut self, out: &mut Vec<Sample>, max: usize) -> Result<usize, ReadError> {
         self.inner.read_block(out, max)
+    }
+    fn skim_block(&mut self, scratch: &mut Vec<Sample>, max: usize) -> Result<Skimmed, ReadError> {
+        self.inner.skim_block(scratch, max)
     }
     fn warnings(&self) -> &[Warning] {
         self.inner.warnings()

@@ -192,7 +192,7 @@ macro_rules! fields {
 /// Bytes a line needs in the buffer for the windowed path of [`plain_line`]: every field
 /// start of an accepted line is below [`FIELD_START_LIMIT`], plus a field's [`WINDOW`], plus the
 /// line end, rounded up to a power of two.
-const LINE_WINDOW: usize = 512;
+pub(super) const LINE_WINDOW: usize = 512;
 
 /// Bound on the start of a field of a line the fast path accepts: an accepted field has at most
 /// [`MAX_DIGITS`] digits, so with its sign, dot and separator at most 18 bytes, and the tenth
@@ -225,6 +225,13 @@ pub(crate) fn plain_line(b: &[u8], n: usize, out: &mut [f64; 10]) -> Option<usiz
         7 => fields!(separated, last_field, b, out; 0 1 2 3 4 5; 6),
         _ => any_line(b, n, out),
     }
+}
+
+/// The value of the first field of a line window, if it is a plain decimal (the upload
+/// check's timestamp, [`super::line_check`]).
+#[inline]
+pub(super) fn first_field_value(w: &[u8; LINE_WINDOW]) -> Option<f64> {
+    windowed_field(w, 0).map(|(v, _)| v)
 }
 
 /// The field starting at `i` of a line window: its value and the index after it.

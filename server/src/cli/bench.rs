@@ -36,7 +36,8 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Internal: run one analysis of FILE in this process ("same" or "threaded" reader) and print
-    /// its time and peak memory; "parse" only reads FILE and prints the parse rate.
+    /// its time and peak memory; "parse" only reads FILE and prints the parse rate; "check"
+    /// runs the upload check's read (samples counted, values validated, not kept).
     #[arg(long, hide = true)]
     pub child: Option<String>,
 }
@@ -48,6 +49,8 @@ struct Figures {
     samples: u64,
     parse_mb_per_s: f64,
     parse_msamples_per_s: f64,
+    /// The upload check's read of the same file (`SampleSource::skim_block`).
+    check_mb_per_s: f64,
     /// Median of `--repeat` passes per stage.
     stages_msamples_per_s: Vec<(String, f64)>,
     /// The same passes: median, min, max.
@@ -78,6 +81,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let t = Instant::now();
     let samples = read_through(&args.file)?;
     let parse_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let checked = skim_through(&args.file)?;
+    let check_s = t.elapsed().as_secs_f64();
+    anyhow::ensure!(checked == samples, "the check counted {checked} samples, the read {samples}");
 
     // In-memory stages on the first samples.
     let mut src = open_recording(&args.file)?;
@@ -99,6 +106,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         samples,
         parse_mb_per_s: file_mb / parse_s,
         parse_msamples_per_s: samples as f64 / parse_s / 1e6,
+        check_mb_per_s: file_mb / check_s,
         stages_msamples_per_s: stages.iter().map(|(n, r)| (n.clone(), r.median)).collect(),
         stages_range_msamples_per_s: stages,
         analyze_single_thread_runs_s: single.iter().map(|c| c.elapsed_s).collect(),
@@ -114,6 +122,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "parse canonical CSV: {:.0} MB/s = {:.1} M samples/s",
             f.parse_mb_per_s, f.parse_msamples_per_s
         );
+        println!("upload check of the same file: {:.0} MB/s", f.check_mb_per_s);
         println!("median of {reps} passes (range):");
         for (name, r) in &f.stages_range_msamples_per_s {
             println!("{name:<44} {:>7.1} M samples/s ({:.1}–{:.1})", r.median, r.min, r.max);
@@ -322,12 +331,27 @@ fn read_through(file: &Path) -> anyhow::Result<u64> {
     }
 }
 
+/// Runs the upload check's read over a recording and counts its samples.
+fn skim_through(file: &Path) -> anyhow::Result<u64> {
+    let mut src = open_recording(file)?;
+    let mut scratch = Vec::with_capacity(8192);
+    let mut samples = 0u64;
+    loop {
+        let n = src.skim_block(&mut scratch, 8192)?.samples;
+        if n == 0 {
+            return Ok(samples);
+        }
+        samples += n as u64;
+    }
+}
+
 /// One whole analysis, as `rotometer analyze` runs it, then its peak resident memory.
 fn child(mode: &str, file: &Path) -> anyhow::Result<()> {
     let t = Instant::now();
-    if mode == "parse" {
-        // Parsing alone (for profiling the reader): `bench --child parse --file F`.
-        let samples = read_through(file)?;
+    if mode == "parse" || mode == "check" {
+        // Parsing alone (for profiling the reader): `bench --child parse --file F`; the
+        // upload check's read: `--child check`.
+        let samples = if mode == "parse" { read_through(file)? } else { skim_through(file)? };
         let elapsed_s = t.elapsed().as_secs_f64();
         let mb = std::fs::metadata(file)?.len() as f64 / 1e6;
         println!(

@@ -60,6 +60,13 @@ impl Skimmed {
         self.samples += 1;
         self.span_s = Some((self.span_s.map_or(t_s, |(first, _)| first), t_s));
     }
+
+    /// Counts `samples` more (≥ 1), the first at `first_t_s` and the last at `last_t_s`.
+    #[inline]
+    pub fn add_run(&mut self, samples: usize, first_t_s: f64, last_t_s: f64) {
+        self.samples += samples;
+        self.span_s = Some((self.span_s.map_or(first_t_s, |(first, _)| first), last_t_s));
+    }
 }
 
 impl<S: SampleSource + ?Sized> SampleSource for Box<S> {

@@ -114,7 +114,12 @@ impl BackgroundHasher {
     /// Queues a chunk (a reference-counted clone, no copy).
     async fn update(&mut self, chunk: Bytes) -> io::Result<()> {
         let stopped = || io::Error::other("the hashing thread stopped");
-        self.queue.as_ref().ok_or_else(stopped)?.send(chunk).await.map_err(|_| stopped())
+        self.queue
+            .as_ref()
+            .ok_or_else(stopped)?
+            .send(chunk)
+            .await
+            .map_err(|_| stopped())
     }
 
     /// The hex digest of everything queued.

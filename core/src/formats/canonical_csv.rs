@@ -9,7 +9,7 @@
 //! over a reused block buffer, `fast-float2` per field), reaches ~3× that, which the 1-second
 //! whole-day target needs. Foreign CSVs, where flexibility matters, go through `csv` (mapped CSV).
 
-use super::line_check::plain_line_check;
+use super::line_check::plain_lines_check;
 use super::plain_decimal::plain_line;
 use crate::error::{Issue, IssueList, Location, ReadError, Warning};
 use crate::recording::{Format, RecordingMeta};
@@ -358,9 +358,9 @@ impl<R: Read> CanonicalCsvReader<R> {
         true
     }
 
-    /// The next line through the general paths (the plain-decimal fast path, then the full
-    /// parser that reports problems): its sample, nothing (a blank or bad line), or the end.
-    #[inline(always)]
+    /// The next line through [`SampleSource::read_block`]'s paths (the plain-decimal fast
+    /// path, then the full parser that reports problems): its sample, nothing (a blank or bad
+    /// line), or the end. For [`SampleSource::skim_block`], which takes few lines this way.
     fn next_sample(&mut self, vals: &mut [f64; 10]) -> Result<Next, ReadError> {
         // Fast path: a complete line of plain decimals (nearly every line of a day).
         if let Some(len) = plain_line(&self.buf[self.pos..self.end], self.n_cols, vals) {
@@ -427,23 +427,42 @@ impl<R: Read> SampleSource for CanonicalCsvReader<R> {
         }
         let mut n = 0;
         let mut vals = [0.0f64; 10];
+        // The same steps as `next_sample`, written out: returning the sample through `Next`
+        // cost 2.8 % more instructions for the whole analysis (cachegrind, bench slice).
         while n < max {
-            match self.next_sample(&mut vals)? {
-                Next::Sample(sample) => {
+            // Fast path: a complete line of plain decimals (nearly every line of a day).
+            if let Some(len) = plain_line(&self.buf[self.pos..self.end], self.n_cols, &mut vals) {
+                let line_no = self.line;
+                self.line += 1;
+                self.pos += len;
+                if let Some(sample) = self.accept(&vals, line_no) {
                     out.push(sample);
                     n += 1;
                 }
-                Next::Nothing => {}
-                Next::End => break,
+                continue;
+            }
+            let Some((s, e)) = self.next_line()? else {
+                self.finished = true;
+                std::mem::take(&mut self.issues).into_result(&self.meta.source)?;
+                break;
+            };
+            let line_no = self.line;
+            self.line += 1;
+            if s == e || self.buf[s..e].iter().all(u8::is_ascii_whitespace) {
+                continue;
+            }
+            if let Some(sample) = self.parse_line(s, e, line_no) {
+                out.push(sample);
+                n += 1;
             }
         }
         Ok(n)
     }
 
-    /// The upload check's read: lines that [`plain_line_check`] vouches for only have their
-    /// timestamp converted (the rest of the line is checked on bit masks); every other line
-    /// takes [`read_block`](SampleSource::read_block)'s paths, so the same lines are refused
-    /// with the same messages.
+    /// The upload check's read: runs of lines that [`plain_lines_check`] vouches for only have
+    /// their timestamps converted (the rest is checked on bit masks); every other line takes
+    /// [`read_block`](SampleSource::read_block)'s paths, so the same lines are refused with the
+    /// same messages.
     fn skim_block(&mut self, _scratch: &mut Vec<Sample>, max: usize) -> Result<Skimmed, ReadError> {
         let mut skimmed = Skimmed::default();
         if self.finished {
@@ -451,13 +470,17 @@ impl<R: Read> SampleSource for CanonicalCsvReader<R> {
         }
         let mut vals = [0.0f64; 10];
         while skimmed.samples < max {
-            if let Some((t, len)) = plain_line_check(&self.buf[self.pos..self.end], self.n_cols) {
-                let line_no = self.line;
-                self.line += 1;
-                self.pos += len;
-                if self.accept_time(t, line_no) {
-                    skimmed.add(t);
-                }
+            let run = plain_lines_check(
+                &self.buf[self.pos..self.end],
+                self.n_cols,
+                self.prev_t,
+                max - skimmed.samples,
+            );
+            if run.lines > 0 {
+                self.pos += run.bytes;
+                self.line += run.lines as u64;
+                self.prev_t = Some(run.last_t);
+                skimmed.add_run(run.lines, run.first_t, run.last_t);
                 continue;
             }
             match self.next_sample(&mut vals)? {
@@ -601,7 +624,13 @@ mod tests {
             "T,0,0,1,0,0,0,123456789.1234,123456789.1234,-123456789.12345",
             "   ",
         ];
-        let line = |i: usize| format!("{:.3},{},-0.0195,0.0468,2.317,-0.488,-0.061,-36.20,-24.70,-18.90", i as f64 * 0.01, i % 7);
+        let line = |i: usize| {
+            format!(
+                "{:.3},{},-0.0195,0.0468,2.317,-0.488,-0.061,-36.20,-24.70,-18.90",
+                i as f64 * 0.01,
+                i % 7
+            )
+        };
         let mut clean = HEADER10.to_string();
         for i in 0..20_000 {
             clean.push_str(&line(i));
@@ -637,6 +666,11 @@ mod tests {
         }
         assert_eq!(skim(&texts[0], 4096).unwrap(), (20_000, Some((0.0, 199.99))));
         let accepted: Vec<bool> = texts.iter().map(|t| read(t).is_ok()).collect();
-        assert_eq!(accepted, [true, true, false, false, false, true, true, true, false, true, true, false, false]);
+        assert_eq!(
+            accepted,
+            [
+                true, true, false, false, false, true, true, true, false, true, true, false, false
+            ]
+        );
     }
 }

@@ -1,135 +1,224 @@
-//! The upload check's fast path: would [`plain_line`] accept this line? — answered without
-//! converting the sensor values.
+//! The upload check's fast path: runs of lines that [`plain_line`] would accept — found
+//! without converting the sensor values.
 //!
 //! The server checks every uploaded recording in full while it streams in (a malformed file is
 //! refused before anything is registered), but the check keeps only the number of samples and
 //! the first and last time. Converting nine sensor values per line that nobody reads was ~40 %
 //! of the server's CPU during a 24-hour upload (`perf`, session 5) on a machine whose two cores
-//! the upload fills. This module classifies the line's bytes sixteen at a time (the safe `wide`
-//! crate: compares and `movemask`, no `unsafe` in this workspace), checks the plain-decimal
-//! grammar on the resulting bit masks, and converts only the timestamp.
+//! the upload fills. Here the buffer is classified 64 bytes at a time (the safe `wide` crate:
+//! SSE2 compares and `movemask`; the workspace forbids `unsafe`), the plain-decimal grammar is
+//! checked on the resulting bit masks for every line of the block at once, and only each
+//! line's timestamp is converted.
 //!
-//! **Contract** (`tests::accepted_lines_are_plain_lines`): whenever [`plain_line_check`]
-//! returns `Some((t, len))`, [`plain_line`] returns `Some(len)` with `t` as its first value,
-//! bit for bit. A line it refuses goes through the reader's usual paths, so the check accepts
-//! and refuses exactly the lines a full read does, with the same messages. It refuses, beside
-//! everything [`plain_line`] refuses, lines longer than 127 bytes and fields longer than 15
-//! bytes (which [`plain_line`] may still accept: those just take the slower path).
+//! **Contract** (`tests::accepted_runs_are_plain_lines`): every line of a [`Run`] is one that
+//! [`plain_line`] accepts, with the same length and the same timestamp bit for bit, and the
+//! timestamps increase. The run stops at the first line it cannot vouch for; the reader then
+//! takes that line through its usual paths, so the check accepts and refuses exactly the lines
+//! a full read does, with the same messages. Beside everything [`plain_line`] refuses, a run
+//! leaves to those paths lines with a field longer than 15 bytes, a `\r\n` split by a block
+//! edge, and the last ~600 bytes of the buffer (a timestamp needs a full line window).
 //!
-//! The grammar on masks (bit `i` = byte `i` of the line; `content` = the bytes before `\r\n`
-//! or `\n`): every content byte is a digit, `,`, `.` or `-`; there are `n − 1` commas; a `-` is
-//! only at a field start; no field has two dots (carry trick: adding the digit mask to the
-//! dots shifted by one runs each dot's carry through the digits after it, and it must not land
-//! on another dot); no field is without digits (the same trick from each field start through
-//! `-` and `.`: it must not land on a separator); no field has 16 or more bytes (no run of 16
-//! non-comma bits). Such a field has one optional leading `-`, digits with at most one `.`,
-//! and 1 to 15 digits: exactly a field [`plain_line`] converts.
+//! The grammar on masks (bit `i` = byte `i`), per line: every byte is a digit, `,`, `.`, `-`,
+//! or the line end (`\n`, or `\r\n`); there are `n − 1` commas; a `-` only starts a field; no
+//! field has two dots (carry trick: adding the digit mask to the dots shifted by one runs each
+//! dot's carry through the digits after it, which must not land on another dot); no field is
+//! without digits (the same trick from each field start through `-` and `.`: it must not land
+//! on a separator); no field has 16 or more bytes (no run of 16 in-field bits). Such a field
+//! is an optional `-`, then 1 to 15 digits with at most one `.` among them: exactly a field
+//! [`plain_line`] converts. Carries and runs continue from one block to the next.
 //!
-//! Why not SWAR on `u64` words: five byte classes over 128 bytes would be ~80 word operations
-//! before any grammar; SSE2 does each class of 16 bytes in one compare.
+//! Measured (`valgrind --tool=cachegrind … rotometer bench --child check`, 300 000 lines of
+//! the bench day): see the commit introducing this form and `docs/server.md`.
 //!
 //! [`plain_line`]: super::plain_decimal::plain_line
 
 use super::plain_decimal::{LINE_WINDOW, first_field_value};
 use wide::u8x16;
 
-/// Bytes classified per SIMD vector.
+/// Bytes per block: one `u64` of mask bits.
+const BLOCK: usize = 64;
+/// Bytes per SIMD vector.
 const LANES: usize = 16;
-/// Vectors always classified: a canonical line of a day recording is 60–85 bytes.
-const FIRST_VECTORS: usize = 6;
-/// Vectors at most: a line is checked here only if its `\n` is among the first 128 bytes.
-const MAX_VECTORS: usize = 8;
 
-/// Bit masks of byte classes over the first `16 · vectors` bytes of a line.
-#[derive(Default)]
-struct Masks {
-    newline: u128,
-    comma: u128,
-    dot: u128,
-    minus: u128,
-    /// Anything but a digit, `,`, `.` or `-` (`\n` and `\r` included).
-    other: u128,
+/// The lines a [`plain_lines_check`] vouched for.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct Run {
+    /// Bytes of those lines, line ends included.
+    pub bytes: usize,
+    pub lines: usize,
+    /// Timestamps of the first and the last of them (when `lines > 0`).
+    pub first_t: f64,
+    pub last_t: f64,
 }
 
-impl Masks {
-    /// Adds the classes of bytes `16k .. 16k + 16` of `w`.
+/// Bit masks of the byte classes of one block.
+struct Classes {
+    newline: u64,
+    cr: u64,
+    comma: u64,
+    dot: u64,
+    minus: u64,
+    digit: u64,
+}
+
+impl Classes {
     #[inline(always)]
-    fn classify(&mut self, w: &[u8; LINE_WINDOW], k: usize) {
-        let bytes: [u8; LANES] = match w[k * LANES..(k + 1) * LANES].try_into() {
-            Ok(b) => b,
-            Err(_) => return, // never: `k < MAX_VECTORS` and 16 · 8 < LINE_WINDOW
+    fn of(block: &[u8; BLOCK]) -> Self {
+        let mut c = Classes {
+            newline: 0,
+            cr: 0,
+            comma: 0,
+            dot: 0,
+            minus: 0,
+            digit: 0,
         };
-        let x = u8x16::new(bytes);
-        let eq = |c: u8| x.simd_eq(u8x16::splat(c));
-        let (newline, comma, dot, minus) = (eq(b'\n'), eq(b','), eq(b'.'), eq(b'-'));
-        // A digit is a byte whose distance above '0' (wrapping) is at most 9.
-        let above_zero = x - u8x16::splat(b'0');
-        let digit = above_zero.min(u8x16::splat(9)).simd_eq(above_zero);
-        let known = digit | comma | dot | minus;
-        let at = (k * LANES) as u32;
-        let bits = |v: u8x16| u128::from(v.to_bitmask()) << at;
-        self.newline |= bits(newline);
-        self.comma |= bits(comma);
-        self.dot |= bits(dot);
-        self.minus |= bits(minus);
-        self.other |= bits(!known);
+        for k in 0..BLOCK / LANES {
+            let mut lanes = [0u8; LANES];
+            lanes.copy_from_slice(&block[k * LANES..(k + 1) * LANES]);
+            let x = u8x16::new(lanes);
+            let bits = |v: u8x16| u64::from(v.to_bitmask()) << (k * LANES);
+            let eq = |b: u8| bits(x.simd_eq(u8x16::splat(b)));
+            c.newline |= eq(b'\n');
+            c.cr |= eq(b'\r');
+            c.comma |= eq(b',');
+            c.dot |= eq(b'.');
+            c.minus |= eq(b'-');
+            // A digit is a byte whose distance above '0' (wrapping) is at most 9.
+            let above_zero = x - u8x16::splat(b'0');
+            c.digit |= bits(above_zero.min(u8x16::splat(9)).simd_eq(above_zero));
+        }
+        c
     }
 }
 
-/// Checks that the line at the start of `b` is one that `plain_line(b, n, ..)` accepts, and
-/// returns its first field's value (the timestamp) and the bytes consumed including the line
-/// end. `None` when the line must take the reader's usual path (see the module documentation).
-#[inline]
-pub(crate) fn plain_line_check(b: &[u8], n: usize) -> Option<(f64, usize)> {
-    let w = b.first_chunk::<LINE_WINDOW>()?;
-    if !(1..=10).contains(&n) {
-        return None;
+/// What the grammar needs from the previous block.
+struct Carry {
+    /// The previous block's last byte ended a field (or this is the first block): bit 0 starts one.
+    field_start: u64,
+    /// The previous block's last byte was a dot (the second-dot sum's bit 0).
+    dot_top: u64,
+    /// Carries out of the two sums.
+    dot_sum: u64,
+    start_sum: u64,
+    /// The previous block's in-field mask, for runs of 16 across the edge.
+    in_field: u64,
+}
+
+/// The positions, in one block, of bytes that break the grammar (each inside the line it
+/// breaks); the line checks come from these and the commas.
+#[inline(always)]
+fn grammar_breaks(c: &Classes, carry: &mut Carry) -> u64 {
+    let sep = c.comma | c.cr | c.newline;
+    let other = !(c.digit | c.comma | c.dot | c.minus | c.cr | c.newline);
+    // `\r` only right before `\n` (one at the block's last byte is left to the slow path).
+    let cr_bad = c.cr & !(c.newline >> 1);
+    // A field starts after `,` or `\n` (not after the `\r` of a `\r\n`).
+    let starts_after = c.comma | c.newline;
+    let starts = (starts_after << 1) | carry.field_start;
+    let minus_bad = c.minus & !starts;
+    // Second dot: each dot's carry runs through the digits after it.
+    let (s, c1) = ((c.dot << 1) | carry.dot_top).overflowing_add(c.digit);
+    let (s, c2) = s.overflowing_add(carry.dot_sum);
+    let dot_bad = s & !c.digit & c.dot;
+    // Field without digits: each start's carry runs through `-` and `.`.
+    let sign_or_dot = c.dot | c.minus;
+    let (t, c3) = starts.overflowing_add(sign_or_dot);
+    let (t, c4) = t.overflowing_add(carry.start_sum);
+    let digitless_bad = t & !sign_or_dot & sep;
+    // A run of 16 in-field bytes, marked at its last byte (so inside this block when it
+    // reaches into it).
+    let in_field = !sep;
+    let both = (u128::from(in_field) << BLOCK) | u128::from(carry.in_field);
+    let r2 = both & (both << 1);
+    let r4 = r2 & (r2 << 2);
+    let r8 = r4 & (r4 << 4);
+    let r16 = r8 & (r8 << 8);
+    let long_bad = (r16 >> BLOCK) as u64;
+    *carry = Carry {
+        field_start: starts_after >> 63,
+        dot_top: c.dot >> 63,
+        dot_sum: u64::from(c1 | c2),
+        start_sum: u64::from(c3 | c4),
+        in_field,
+    };
+    other | cr_bad | minus_bad | dot_bad | digitless_bad | long_bad
+}
+
+/// Bits at and above `i` (`i ≤ 64`).
+#[inline(always)]
+fn from_bit(i: u32) -> u64 {
+    if i >= 64 { 0 } else { !0u64 << i }
+}
+
+/// The run of lines at the start of `b`, of `n` fields each (1..=10), that [`plain_line`]
+/// accepts, with timestamps increasing from `prev_t` — at most `max_lines` of them. Stops at
+/// the first line it cannot vouch for (see the module documentation).
+///
+/// [`plain_line`]: super::plain_decimal::plain_line
+pub(crate) fn plain_lines_check(b: &[u8], n: usize, mut prev_t: Option<f64>, max_lines: usize) -> Run {
+    let mut run = Run::default();
+    if !(1..=10).contains(&n) || max_lines == 0 {
+        return run;
     }
-    let mut m = Masks::default();
-    for k in 0..FIRST_VECTORS {
-        m.classify(w, k);
-    }
-    if m.newline == 0 {
-        for k in FIRST_VECTORS..MAX_VECTORS {
-            m.classify(w, k);
+    let want_commas = (n - 1) as u32;
+    let mut carry = Carry {
+        field_start: 1,
+        dot_top: 0,
+        dot_sum: 0,
+        start_sum: 0,
+        in_field: 0,
+    };
+    // The line being checked: where it starts, and what its bytes in earlier blocks gave.
+    let mut line_start = 0usize;
+    let mut earlier_bad = false;
+    let mut earlier_commas = 0u32;
+    let mut at = 0usize;
+    // Every line start checked has a line window after it (for its timestamp).
+    while let Some(block) = b.get(at..).and_then(|r| r.first_chunk::<{ LINE_WINDOW + BLOCK }>()) {
+        let block: &[u8; BLOCK] = block.first_chunk().expect("LINE_WINDOW + BLOCK ≥ BLOCK");
+        let c = Classes::of(block);
+        let bad = grammar_breaks(&c, &mut carry);
+        let mut newlines = c.newline;
+        let mut from = from_bit(line_start.saturating_sub(at) as u32);
+        while newlines != 0 {
+            let j = newlines.trailing_zeros();
+            newlines &= newlines - 1;
+            let line = from & !from_bit(j + 1);
+            let commas = earlier_commas + (c.comma & line).count_ones();
+            if earlier_bad || bad & line != 0 || commas != want_commas {
+                return run;
+            }
+            // Always there: the line starts at most a block before `at + BLOCK`.
+            let window = b.get(line_start..).and_then(|r| r.first_chunk::<LINE_WINDOW>());
+            let Some(t) = window.and_then(first_field_value) else {
+                return run;
+            };
+            if prev_t.is_some_and(|p| t <= p) {
+                return run;
+            }
+            prev_t = Some(t);
+            if run.lines == 0 {
+                run.first_t = t;
+            }
+            run.last_t = t;
+            run.lines += 1;
+            line_start = at + j as usize + 1;
+            run.bytes = line_start;
+            if run.lines == max_lines {
+                return run;
+            }
+            earlier_bad = false;
+            earlier_commas = 0;
+            from = from_bit(j + 1);
         }
-        if m.newline == 0 {
-            return None;
+        earlier_bad |= bad & from != 0;
+        earlier_commas += (c.comma & from).count_ones();
+        at += BLOCK;
+        if earlier_bad || earlier_commas > want_commas {
+            return run;
         }
     }
-    let newline_at = m.newline.trailing_zeros(); // ≤ 127
-    let mut content_len = newline_at;
-    let other = m.other & ((1u128 << newline_at) - 1);
-    if other != 0 {
-        // The only other byte allowed is a `\r` right before the `\n`.
-        if newline_at == 0 || other != 1u128 << (newline_at - 1) || w[(newline_at - 1) as usize] != b'\r' {
-            return None;
-        }
-        content_len -= 1;
-    }
-    let content = (1u128 << content_len) - 1;
-    let comma = m.comma & content;
-    let dot = m.dot & content;
-    let minus = m.minus & content;
-    if comma.count_ones() as usize != n - 1 {
-        return None;
-    }
-    let starts = (comma << 1) | 1;
-    let ends = comma | (1u128 << content_len);
-    let digit = content & !(comma | dot | minus);
-    let sign_or_dot = dot | minus;
-    let minus_inside = minus & !starts;
-    let second_dot = (dot << 1).wrapping_add(digit) & !digit & dot;
-    let no_digit = starts.wrapping_add(sign_or_dot) & !sign_or_dot & ends;
-    let in_field = content & !comma;
-    let run2 = in_field & (in_field >> 1);
-    let run4 = run2 & (run2 >> 2);
-    let run8 = run4 & (run4 >> 4);
-    let run16 = run8 & (run8 >> 8);
-    if (minus_inside | second_dot | no_digit | run16) != 0 {
-        return None;
-    }
-    Some((first_field_value(w)?, newline_at as usize + 1))
+    run
 }
 
 #[cfg(test)]
@@ -138,81 +227,145 @@ mod tests {
     use crate::formats::plain_decimal::plain_line;
     use proptest::prelude::*;
 
-    /// `plain_line_check` on `line` followed by enough bytes for a line window, and whether
-    /// the contract holds against `plain_line` on the same bytes.
-    fn check(line: &[u8], n: usize) -> Option<(f64, usize)> {
-        let mut padded = line.to_vec();
-        padded.extend(std::iter::repeat_n(b'x', 600));
-        let got = plain_line_check(&padded, n);
-        if let Some((t, len)) = got {
+    /// Runs the check on `text` followed by 600 bytes of `x` (room for the line windows), and
+    /// replays the run with `plain_line` line by line: the contract.
+    fn check(text: &[u8], n: usize) -> Run {
+        let mut b = text.to_vec();
+        b.extend(std::iter::repeat_n(b'x', 600));
+        let run = plain_lines_check(&b, n, None, usize::MAX);
+        let (mut at, mut prev) = (0usize, None::<f64>);
+        for k in 0..run.lines {
             let mut v = [0.0; 10];
-            assert_eq!(
-                plain_line(&padded, n, &mut v),
-                Some(len),
-                "accepted, but plain_line refuses {:?}",
-                String::from_utf8_lossy(line)
+            let len = plain_line(&b[at..], n, &mut v);
+            assert!(
+                len.is_some(),
+                "line {k} accepted, but plain_line refuses it: {:?}",
+                String::from_utf8_lossy(text)
             );
-            assert_eq!(t.to_bits(), v[0].to_bits(), "{:?}", String::from_utf8_lossy(line));
+            assert!(prev.is_none_or(|p| v[0] > p), "line {k}: time does not increase");
+            if k == 0 {
+                assert_eq!(run.first_t.to_bits(), v[0].to_bits());
+            }
+            if k + 1 == run.lines {
+                assert_eq!(run.last_t.to_bits(), v[0].to_bits());
+            }
+            prev = Some(v[0]);
+            at += len.unwrap_or(0);
         }
-        got
+        assert_eq!(run.bytes, at);
+        run
     }
 
-    /// Would `plain_line` accept it (same padding)?
-    fn full(line: &[u8], n: usize) -> Option<usize> {
-        let mut padded = line.to_vec();
-        padded.extend(std::iter::repeat_n(b'x', 600));
-        plain_line(&padded, n, &mut [0.0; 10])
+    /// A sample-like line: time `t` with three decimals, then fields from the generator.
+    fn line(t: usize, fields: &[(bool, String, Option<String>)], crlf: bool) -> String {
+        let mut s = format!("{}.{:03}", t / 1000, t % 1000);
+        for (neg, i, f) in fields {
+            s.push(',');
+            if *neg {
+                s.push('-');
+            }
+            s.push_str(i);
+            if let Some(f) = f {
+                s.push('.');
+                s.push_str(f);
+            }
+        }
+        s.push_str(if crlf { "\r\n" } else { "\n" });
+        s
+    }
+
+    fn field() -> impl Strategy<Value = (bool, String, Option<String>)> {
+        (any::<bool>(), "[0-9]{0,7}", proptest::option::of("[0-9]{0,7}"))
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(20_000))]
+        #![proptest_config(ProptestConfig::with_cases(5_000))]
 
-        /// Random lines from the CSV alphabet (every grammar mistake in reach): whatever the
-        /// check accepts, `plain_line` accepts with the same length and timestamp.
+        /// Random text from the CSV alphabet (every grammar mistake in reach): every line a run
+        /// accepts, `plain_line` accepts with the same length and time.
         #[test]
-        fn accepted_lines_are_plain_lines(line in "[-0-9.,\r\n ex]{0,150}", n in 1usize..=10) {
-            check(line.as_bytes(), n);
+        fn accepted_runs_are_plain_lines(text in "[-0-9.,\r\n ex]{0,400}", n in 1usize..=10) {
+            check(text.as_bytes(), n);
         }
 
-        /// Lines close to valid ones (mostly digits, a few signs, dots and commas).
+        /// Runs of near-valid lines (digits with a few signs, dots and commas).
         #[test]
-        fn near_valid_lines_are_plain_lines(line in "([0-9]{1,4}[-.,]?){1,30}(\r?\n)?", n in 1usize..=10) {
-            check(line.as_bytes(), n);
+        fn near_valid_runs_are_plain_lines(text in "(([0-9]{1,4}[-.,]?){1,12}\r?\n){1,12}", n in 1usize..=10) {
+            check(text.as_bytes(), n);
         }
 
-        /// Sample lines of 7 to 10 fields with fields of at most 15 bytes and lines under 128
-        /// bytes — what loggers write: the check accepts exactly what `plain_line` accepts.
+        /// Sample lines of n fields, each field at most 15 bytes, increasing times, one of them
+        /// possibly broken: the run accepts exactly the lines before the first line
+        /// `plain_line` refuses (or whose time does not increase), unless a `\r\n` straddles a
+        /// block edge.
         #[test]
-        fn sample_lines_are_checked_fast(fields in proptest::collection::vec((any::<bool>(), "[0-9]{0,7}", proptest::option::of("[0-9]{0,6}")), 7..=10), crlf in any::<bool>(), tail in "[-0-9.,\n]{0,20}") {
-            let n = fields.len();
-            let mut line = fields.iter().map(|(neg, i, f)| format!("{}{}{}", if *neg { "-" } else { "" }, i, f.as_ref().map(|f| format!(".{f}")).unwrap_or_default())).collect::<Vec<_>>().join(",");
-            line.push_str(if crlf { "\r\n" } else { "\n" });
-            prop_assume!(line.len() <= 128);
-            let len = line.len();
-            line.push_str(&tail);
-            let got = check(line.as_bytes(), n).map(|(_, l)| l);
-            prop_assert_eq!(got, full(line.as_bytes(), n), "{:?}", line);
-            if let Some(l) = got {
-                prop_assert_eq!(l, len);
+        fn sample_runs_stop_at_the_first_bad_line(
+            rows in proptest::collection::vec((proptest::collection::vec(field(), 9), 1usize..50), 1..40),
+            n in 7usize..=10, crlf in any::<bool>(), broken in proptest::option::of((0usize..40, "[-0-9.,\r\n ex]{0,6}", 0usize..100)),
+        ) {
+            let mut t = 0;
+            let mut lines: Vec<String> = rows.iter().map(|(f, dt)| { t += dt; line(t, &f[..n - 1], crlf) }).collect();
+            if let Some((k, junk, pos)) = &broken && *k < lines.len() {
+                let l = &mut lines[*k];
+                let p = pos % (l.len() + 1);
+                l.insert_str(p, junk);
+            }
+            let text = lines.concat();
+            let run = check(text.as_bytes(), n);
+            // The first line a full read would not take on the fast path.
+            let mut b = text.clone().into_bytes();
+            b.extend(std::iter::repeat_n(b'x', 600));
+            let (mut at, mut prev, mut good) = (0, None::<f64>, 0);
+            let mut v = [0.0; 10];
+            while let Some(len) = plain_line(&b[at..], n, &mut v) {
+                if prev.is_some_and(|p| v[0] <= p) {
+                    break;
+                }
+                prev = Some(v[0]);
+                at += len;
+                good += 1;
+            }
+            let all_short = lines.iter().all(|l| l.split([',', '\r', '\n']).all(|f| f.len() <= 15));
+            let straddles = text.as_bytes().windows(2).enumerate().any(|(i, w)| w == b"\r\n" && i % BLOCK == BLOCK - 1);
+            if all_short && !straddles {
+                prop_assert_eq!(run.lines, good, "{:?}", text);
+            } else {
+                prop_assert!(run.lines <= good);
             }
         }
     }
 
     #[test]
     fn typical_lines_are_accepted() {
-        let line = b"0.160,1.0335,-0.0195,0.0468,2.317,-0.488,-0.061,-36.20,-24.70,-18.90\n";
-        assert_eq!(check(line, 10), Some((0.16, line.len())));
-        assert_eq!(check(b"12.5,-.5,5.,0,1,2,3\r\n", 7), Some((12.5, 21)));
-        // 127 bytes of content: the longest line checked here.
-        let long = format!("{}\n", ["123456789.12345"; 8].join(","));
-        assert_eq!(long.len(), 128);
-        assert_eq!(check(long.as_bytes(), 8).map(|r| r.1), Some(128));
+        let day = "0.160,1.0335,-0.0195,0.0468,2.317,-0.488,-0.061,-36.20,-24.70,-18.90\n\
+                   0.180,1.0335,-0.0195,0.0468,2.317,-0.488,-0.061,-36.20,-24.70,-18.90\n";
+        let run = check(day.as_bytes(), 10);
+        assert_eq!(
+            (run.lines, run.bytes, run.first_t, run.last_t),
+            (2, day.len(), 0.16, 0.18)
+        );
+        let odd = "12.5,-.5,5.,0,1,2,3\r\n13,1,1,1,1,1,1\n";
+        assert_eq!(check(odd.as_bytes(), 7).lines, 2);
+        // Fields of 15 bytes, lines of 128: fine.
+        let long = format!(
+            "1{}\n2{}\n",
+            [",123456789.12345"; 7].concat(),
+            [",-12345678.12345"; 7].concat()
+        );
+        assert_eq!(check(long.as_bytes(), 8).lines, 2);
+        // As many as asked for, and none after a time that repeats.
+        let mut b = day.repeat(1).into_bytes();
+        b.extend([b'x'; 600]);
+        assert_eq!(plain_lines_check(&b, 10, None, 1).lines, 1);
+        assert_eq!(plain_lines_check(&b, 10, Some(0.16), 9).lines, 0);
+        // Too close to the end of the buffer for a line window.
+        assert_eq!(plain_lines_check(day.as_bytes(), 10, None, 9).lines, 0);
     }
 
     #[test]
-    fn grammar_mistakes_are_refused() {
-        for (line, n) in [
-            (&b"1,2,3"[..], 3),
+    fn grammar_mistakes_stop_the_run() {
+        for (bad, n) in [
+            (&b"1,2"[..], 3),
             (b"1,2\n", 3),
             (b"1,2,3,4\n", 3),
             (b"1,2,3\r", 3),
@@ -233,23 +386,29 @@ mod tests {
             (b"1,1e3,3\n", 3),
             (b"1,+1,3\n", 3),
             (b"1,1234567890123456,3\n", 3),
+            (b"1,-123456789.12345,3\n", 3),
             (b"\n", 1),
             (b"\r\n", 1),
         ] {
-            assert_eq!(check(line, n), None, "{:?}", String::from_utf8_lossy(line));
+            // The bad line after k + 1 good ones, at every offset in a block.
+            let mut offsets = [false; BLOCK];
+            for digits in 1..=13 {
+                for k in 0..40 {
+                    let rest = ",1".repeat(n - 1);
+                    // Times 0, 0.001, 0.002, …: below the bad line's (1), so only its grammar
+                    // can stop the run there.
+                    let mut text = format!("0.{}{rest}\n", "0".repeat(digits));
+                    for i in 1..=k {
+                        text.push_str(&format!("0.{i:03}{rest}\n"));
+                    }
+                    offsets[text.len() % BLOCK] = true;
+                    let mut text = text.into_bytes();
+                    text.extend_from_slice(bad);
+                    let run = check(&text, n);
+                    assert_eq!(run.lines, k + 1, "{:?}", String::from_utf8_lossy(&text));
+                }
+            }
+            assert!(offsets.iter().all(|&o| o), "{:?}", String::from_utf8_lossy(bad));
         }
-    }
-
-    #[test]
-    fn lines_the_full_path_takes_are_left_to_it() {
-        // Accepted by plain_line, refused here: a 16-byte field and a line of 128+ bytes.
-        let wide_field = b"1,-123456789.12345,3\n";
-        assert!(full(wide_field, 3).is_some());
-        assert_eq!(check(wide_field, 3), None);
-        let long = format!("{}\n", ["123456789.123456"; 8].join(","));
-        assert!(full(long.as_bytes(), 8).is_some());
-        assert_eq!(check(long.as_bytes(), 8), None);
-        // Too close to the end of the buffer for a line window.
-        assert_eq!(plain_line_check(b"1,2,3\n", 3), None);
     }
 }

@@ -84,7 +84,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let t = Instant::now();
     let checked = skim_through(&args.file)?;
     let check_s = t.elapsed().as_secs_f64();
-    anyhow::ensure!(checked == samples, "the check counted {checked} samples, the read {samples}");
+    anyhow::ensure!(
+        checked == samples,
+        "the check counted {checked} samples, the read {samples}"
+    );
 
     // In-memory stages on the first samples.
     let mut src = open_recording(&args.file)?;
@@ -351,7 +354,11 @@ fn child(mode: &str, file: &Path) -> anyhow::Result<()> {
     if mode == "parse" || mode == "check" {
         // Parsing alone (for profiling the reader): `bench --child parse --file F`; the
         // upload check's read: `--child check`.
-        let samples = if mode == "parse" { read_through(file)? } else { skim_through(file)? };
+        let samples = if mode == "parse" {
+            read_through(file)?
+        } else {
+            skim_through(file)?
+        };
         let elapsed_s = t.elapsed().as_secs_f64();
         let mb = std::fs::metadata(file)?.len() as f64 / 1e6;
         println!(

@@ -354,7 +354,7 @@ mod tests {
         );
         assert_eq!(check(long.as_bytes(), 8).lines, 2);
         // As many as asked for, and none after a time that repeats.
-        let mut b = day.repeat(1).into_bytes();
+        let mut b = day.as_bytes().to_vec();
         b.extend([b'x'; 600]);
         assert_eq!(plain_lines_check(&b, 10, None, 1).lines, 1);
         assert_eq!(plain_lines_check(&b, 10, Some(0.16), 9).lines, 0);

@@ -27,8 +27,12 @@
 //! is an optional `-`, then 1 to 15 digits with at most one `.` among them: exactly a field
 //! [`plain_line`] converts. Carries and runs continue from one block to the next.
 //!
-//! Measured (`valgrind --tool=cachegrind … rotometer bench --child check`, 300 000 lines of
-//! the bench day): see the commit introducing this form and `docs/server.md`.
+//! Measured on 300 000 lines of the bench day (`valgrind --tool=cachegrind --cache-sim=no
+//! rotometer bench --child check --file F`, against `--child parse`): 137.7 M instructions
+//! against the full read's 236.4 M. A first form checked one line at a time (its newline found
+//! in up to 128 classified bytes, masks as `u128`): 153.5 M — most bytes were classified
+//! twice. Built for `x86-64-v2` (hardware `popcnt`) the check takes 124.5 M; not done, the
+//! release is built for the baseline.
 //!
 //! [`plain_line`]: super::plain_decimal::plain_line
 

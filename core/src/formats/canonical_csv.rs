@@ -611,7 +611,8 @@ mod tests {
     #[test]
     fn skimming_finds_what_reading_finds() {
         // Over 1 MiB, so lines cross the reader's block boundaries; odd lines of every kind
-        // the fast check leaves to the full path.
+        // the fast check leaves to the full path, each with a time (`T`) between those of the
+        // lines around it, so that the odd lines with good values are fine.
         let odd = [
             "",
             "T,abc,0,1,0,0,0,1,1,1",
@@ -649,7 +650,6 @@ mod tests {
             }
             texts.push(t);
         }
-        // Its time between the lines around it (`T`): the odd lines with good values are fine.
         // A time that goes backwards, and one that repeats, far from the start.
         texts.push(clean.replacen("150.000,", "149.000,", 1));
         texts.push(clean.replacen("150.000,", "149.990,", 1));

@@ -106,22 +106,26 @@ def main():
         # over minutes), and the upload compared with their mean.
         # The second reference ("overlapped") also syncs every 16 MiB on a second thread while
         # it copies, as the server's staging writer does: the fairer bar for an upload that
-        # overlaps the disk's writeback with the transfer.
+        # overlaps the disk's writeback with the transfer. The third ("disk alone") is the
+        # overlapped copy without the hash: the disk's own speed, which an upload that hashes on
+        # another core could in principle reach.
         import hashlib, threading
-        def disk_reference(overlap=False):
+        def disk_reference(overlap=False, hash=True):
             t = time.time()
             h = hashlib.sha256()
             with open(big, "rb") as src, open(os.path.join(tmp, "copy.tmp"), "wb", buffering=0) as dst:
                 syncer, since = None, 0
                 while chunk := src.read(1 << 20):
-                    h.update(chunk); dst.write(chunk); since += len(chunk)
+                    if hash:
+                        h.update(chunk)
+                    dst.write(chunk); since += len(chunk)
                     if overlap and since >= 16 << 20 and (syncer is None or not syncer.is_alive()):
                         syncer = threading.Thread(target=os.fdatasync, args=(dst.fileno(),)); syncer.start(); since = 0
                 if syncer: syncer.join()
                 os.fsync(dst.fileno())
             os.remove(os.path.join(tmp, "copy.tmp"))
             return time.time() - t
-        copy_s, over_s = disk_reference(), disk_reference(overlap=True)
+        copy_s, over_s, raw_s = disk_reference(), disk_reference(overlap=True), disk_reference(overlap=True, hash=False)
         base_rss = rss_kib(srv.pid, "VmRSS")
         cpu0, kids0 = cpu_s(srv.pid), os.times()
         # BENCH_PERF=FILE: record a `perf` profile of the server during the upload only.
@@ -149,7 +153,7 @@ def main():
         t = time.time(); j = wait_job(api, up["job"]["id"]); job_s = time.time() - t
         assert j["state"] == "succeeded", j
         job_peak = rss_kib(srv.pid, "VmHWM")
-        copy2_s, over2_s = disk_reference(), disk_reference(overlap=True)
+        copy2_s, over2_s, raw2_s = disk_reference(), disk_reference(overlap=True), disk_reference(overlap=True, hash=False)
         t = time.time()
         off = subprocess.run([a.binary, "analyze", "--json", "--method", "imu", big], capture_output=True)
         offline_s = time.time() - t
@@ -162,6 +166,8 @@ def main():
         print(f"disk reference, overlapped (fdatasync every 16 MiB on a second thread): {over_s:.2f} s = "
               f"{size/1e6/over_s:.0f} MB/s before, {over2_s:.2f} s = {size/1e6/over2_s:.0f} MB/s after; "
               f"upload at {100 * (over_s + over2_s) / 2 / up_s:.0f} % of their mean speed")
+        print(f"disk alone (the overlapped copy without SHA-256): {raw_s:.2f} s = {size/1e6/raw_s:.0f} MB/s before, "
+              f"{raw2_s:.2f} s = {size/1e6/raw2_s:.0f} MB/s after; upload at {100 * (raw_s + raw2_s) / 2 / up_s:.0f} % of their mean speed")
         print(f"job: {job_s:.2f} s after the upload answered (offline analyze of the same file: {offline_s:.2f} s); "
               f"server peak RSS including the job {job_peak/1024:.0f} MiB; (file generation {gen_s:.0f} s)")
         os.remove(big)

@@ -35,10 +35,10 @@ pub trait SampleSource {
     /// readers that can skip converting values override this.
     fn skim_block(&mut self, scratch: &mut Vec<Sample>, max: usize) -> Result<Skimmed, ReadError> {
         scratch.clear();
-        self.read_block(scratch, max)?;
+        let n = self.read_block(scratch, max)?;
         let mut skimmed = Skimmed::default();
-        for s in scratch.iter() {
-            skimmed.add(s.t_s);
+        if let (Some(first), Some(last)) = (scratch.first(), scratch.last()) {
+            skimmed.add_run(n, first.t_s, last.t_s);
         }
         Ok(skimmed)
     }
@@ -57,8 +57,7 @@ impl Skimmed {
     /// Counts one more sample, at `t_s`.
     #[inline]
     pub fn add(&mut self, t_s: f64) {
-        self.samples += 1;
-        self.span_s = Some((self.span_s.map_or(t_s, |(first, _)| first), t_s));
+        self.add_run(1, t_s, t_s);
     }
 
     /// Counts `samples` more (≥ 1), the first at `first_t_s` and the last at `last_t_s`.

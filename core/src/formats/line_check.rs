@@ -172,28 +172,29 @@ pub(crate) fn plain_lines_check(b: &[u8], n: usize, mut prev_t: Option<f64>, max
         start_sum: 0,
         in_field: 0,
     };
-    // The line being checked: where it starts, and what its bytes in earlier blocks gave.
-    let mut line_start = 0usize;
-    let mut earlier_bad = false;
+    // The line being checked starts at `run.bytes`; its commas in earlier blocks (a bad byte
+    // there has already ended the run).
     let mut earlier_commas = 0u32;
     let mut at = 0usize;
     // Every line start checked has a line window after it (for its timestamp).
-    while let Some(block) = b.get(at..).and_then(|r| r.first_chunk::<{ LINE_WINDOW + BLOCK }>()) {
-        let block: &[u8; BLOCK] = block.first_chunk().expect("LINE_WINDOW + BLOCK ≥ BLOCK");
+    while b.len() >= at + LINE_WINDOW + BLOCK {
+        let Some(block) = b[at..].first_chunk::<BLOCK>() else {
+            break;
+        };
         let c = Classes::of(block);
         let bad = grammar_breaks(&c, &mut carry);
         let mut newlines = c.newline;
-        let mut from = from_bit(line_start.saturating_sub(at) as u32);
+        let mut from = from_bit(run.bytes.saturating_sub(at) as u32);
         while newlines != 0 {
             let j = newlines.trailing_zeros();
             newlines &= newlines - 1;
             let line = from & !from_bit(j + 1);
             let commas = earlier_commas + (c.comma & line).count_ones();
-            if earlier_bad || bad & line != 0 || commas != want_commas {
+            if bad & line != 0 || commas != want_commas {
                 return run;
             }
             // Always there: the line starts at most a block before `at + BLOCK`.
-            let window = b.get(line_start..).and_then(|r| r.first_chunk::<LINE_WINDOW>());
+            let window = b.get(run.bytes..).and_then(|r| r.first_chunk::<LINE_WINDOW>());
             let Some(t) = window.and_then(first_field_value) else {
                 return run;
             };
@@ -206,19 +207,16 @@ pub(crate) fn plain_lines_check(b: &[u8], n: usize, mut prev_t: Option<f64>, max
             }
             run.last_t = t;
             run.lines += 1;
-            line_start = at + j as usize + 1;
-            run.bytes = line_start;
+            run.bytes = at + j as usize + 1;
             if run.lines == max_lines {
                 return run;
             }
-            earlier_bad = false;
             earlier_commas = 0;
             from = from_bit(j + 1);
         }
-        earlier_bad |= bad & from != 0;
         earlier_commas += (c.comma & from).count_ones();
         at += BLOCK;
-        if earlier_bad || earlier_commas > want_commas {
+        if bad & from != 0 || earlier_commas > want_commas {
             return run;
         }
     }

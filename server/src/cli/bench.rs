@@ -79,10 +79,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     // Parse only.
     let t = Instant::now();
-    let samples = read_through(&args.file)?;
+    let samples = count_through(&args.file, false)?;
     let parse_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let checked = skim_through(&args.file)?;
+    let checked = count_through(&args.file, true)?;
     let check_s = t.elapsed().as_secs_f64();
     anyhow::ensure!(
         checked == samples,
@@ -319,28 +319,19 @@ fn run_child(mode: &str, file: &Path) -> anyhow::Result<ChildFigures> {
     Ok(serde_json::from_slice(&out.stdout)?)
 }
 
-/// Reads a recording to its end and counts its samples (the parse-only figure).
-fn read_through(file: &Path) -> anyhow::Result<u64> {
+/// Reads a recording to its end and counts its samples: with the full read (the parse-only
+/// figure) or, with `skim`, the upload check's read (`SampleSource::skim_block`).
+fn count_through(file: &Path, skim: bool) -> anyhow::Result<u64> {
     let mut src = open_recording(file)?;
     let mut buf = Vec::with_capacity(8192);
     let mut samples = 0u64;
     loop {
-        buf.clear();
-        let n = src.read_block(&mut buf, 8192)?;
-        if n == 0 {
-            return Ok(samples);
-        }
-        samples += n as u64;
-    }
-}
-
-/// Runs the upload check's read over a recording and counts its samples.
-fn skim_through(file: &Path) -> anyhow::Result<u64> {
-    let mut src = open_recording(file)?;
-    let mut scratch = Vec::with_capacity(8192);
-    let mut samples = 0u64;
-    loop {
-        let n = src.skim_block(&mut scratch, 8192)?.samples;
+        let n = if skim {
+            src.skim_block(&mut buf, 8192)?.samples
+        } else {
+            buf.clear();
+            src.read_block(&mut buf, 8192)?
+        };
         if n == 0 {
             return Ok(samples);
         }
@@ -354,11 +345,7 @@ fn child(mode: &str, file: &Path) -> anyhow::Result<()> {
     if mode == "parse" || mode == "check" {
         // Parsing alone (for profiling the reader): `bench --child parse --file F`; the
         // upload check's read: `--child check`.
-        let samples = if mode == "parse" {
-            read_through(file)?
-        } else {
-            skim_through(file)?
-        };
+        let samples = count_through(file, mode == "check")?;
         let elapsed_s = t.elapsed().as_secs_f64();
         let mb = std::fs::metadata(file)?.len() as f64 / 1e6;
         println!(

@@ -129,26 +129,36 @@ pub fn laterality_index(left: u64, right: u64) -> Option<f64> {
     (n > 0).then(|| (right as f64 - left as f64) / n as f64)
 }
 
-/// Counts per level and direction.
+/// Counts per level and direction at the paper's four levels (reported even without events)
+/// and at any other level that occurs in `turns`.
 pub fn count_levels(turns: &[TurnEvent]) -> BTreeMap<String, LevelCounts> {
-    let mut out = BTreeMap::new();
-    for level in LEVELS_DEG {
-        let left = turns
-            .iter()
-            .filter(|t| t.level_deg == level && t.direction == Direction::Left)
-            .count() as u64;
-        let right = turns
-            .iter()
-            .filter(|t| t.level_deg == level && t.direction == Direction::Right)
-            .count() as u64;
-        out.insert(
-            level.to_string(),
-            LevelCounts {
-                left,
-                right,
-                laterality_index: laterality_index(left, right),
-            },
-        );
+    count_levels_at(LEVELS_DEG, turns)
+}
+
+/// Counts per level and direction at each of `levels` — the levels the counters ran with, so a
+/// level without events is reported with zero counts — and at any other level in `turns`.
+/// Taken from the configuration rather than a fixed list: a study that configures a 45° level
+/// must see its turns in the counts, the laterality statistics and the server's summaries, and
+/// one that runs only the 90° counters must not be shown zeros for levels it never counted.
+pub fn count_levels_at(levels: impl IntoIterator<Item = u32>, turns: &[TurnEvent]) -> BTreeMap<String, LevelCounts> {
+    let mut sums: BTreeMap<u32, (u64, u64)> = levels.into_iter().map(|l| (l, (0, 0))).collect();
+    for t in turns {
+        let (left, right) = sums.entry(t.level_deg).or_default();
+        match t.direction {
+            Direction::Left => *left += 1,
+            Direction::Right => *right += 1,
+        }
     }
-    out
+    sums.into_iter()
+        .map(|(level, (left, right))| {
+            (
+                level.to_string(),
+                LevelCounts {
+                    left,
+                    right,
+                    laterality_index: laterality_index(left, right),
+                },
+            )
+        })
+        .collect()
 }

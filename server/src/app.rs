@@ -29,6 +29,8 @@ pub struct AppState {
     pub store: Arc<dyn BlobStore>,
     pub config: Arc<ServerConfig>,
     pub jobs: JobQueue,
+    /// Serialises adding references to stored objects with deleting unreferenced ones.
+    pub objects: Arc<crate::object_refs::ObjectRefs>,
 }
 
 impl AppState {
@@ -38,6 +40,13 @@ impl AppState {
         std::fs::create_dir_all(&config.store.data_dir)
             .with_context(|| format!("creating data directory {}", config.store.data_dir.display()))?;
         let pool = crate::db::connect(&config.store.database_url()).await?;
+        let filled = crate::db::recordings::fill_start_utc(&pool).await?;
+        if filled > 0 {
+            tracing::info!(
+                filled,
+                "normalised the start times of recordings stored before start_utc existed"
+            );
+        }
         let store: Arc<dyn BlobStore> =
             Arc::new(LocalStore::open(&config.store.data_dir).context("opening the file store")?);
         let cpu = crate::config::cores();
@@ -46,6 +55,7 @@ impl AppState {
             store,
             config: Arc::new(config),
             jobs: JobQueue::new(cpu),
+            objects: Arc::default(),
         };
         state.collect_orphans().await?;
         Ok(state)

@@ -14,7 +14,7 @@ use crate::mounting::{Mounting, MountingSpec, detect_vertical};
 use crate::orientation::{OrientationFilter, dps_to_rad};
 use crate::report::{
     ALGORITHM_VERSION, AnalysisReport, CalibrationUsed, Gap, GyroBiasSummary, HeadingSeries, InputSummary,
-    MethodSummary, Segment, count_levels,
+    MethodSummary, Segment, count_levels_at,
 };
 use crate::sample::Sample;
 use crate::source::SampleSource;
@@ -517,7 +517,7 @@ impl Processor {
                 .collect();
             ambulation_summary = Some(a);
         }
-        let counts = count_levels(&self.turns);
+        let counts = count_levels_at(config.counter.levels.iter().map(|l| l.level_deg), &self.turns);
         let ambulation_summary = ambulation_summary.map(|a| {
             AmbulationSummary::new(
                 a.detector().params(),

@@ -1,11 +1,13 @@
-//! The validation migration on a database that already holds data: `jobs` is rebuilt for the
-//! new kind without cascading into `results`, and foreign keys work (and are on) afterwards.
+//! Migrations on a database that already holds data: the validation migration rebuilds `jobs`
+//! for the new kind without cascading into `results`, and foreign keys work (and are on)
+//! afterwards; the `start_utc` migration leaves old rows NULL and start-up fills them.
 
 use sqlx::sqlite::{SqliteConnectOptions, SqlitePoolOptions};
 use std::str::FromStr;
 
 const INIT: &str = include_str!("../../../migrations/20260101000001_init.sql");
 const VALIDATION: &str = include_str!("../../../migrations/20260301000001_validation.sql");
+const START_UTC: &str = include_str!("../../../migrations/20261215000001_recording_start_utc.sql");
 
 async fn count(pool: &sqlx::SqlitePool, table: &'static str) -> i64 {
     let sql = match table {
@@ -84,4 +86,49 @@ async fn rebuilding_jobs_keeps_results_and_foreign_keys() {
         .unwrap();
     assert_eq!(count(&pool, "jobs").await, 1, "only the validate job is left");
     assert_eq!(count(&pool, "results").await, 0);
+}
+
+#[tokio::test]
+async fn recordings_from_before_start_utc_get_it_at_start_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let url = format!("sqlite://{}", dir.path().join("t.db").display());
+    let opts = SqliteConnectOptions::from_str(&url)
+        .unwrap()
+        .create_if_missing(true)
+        .foreign_keys(true);
+    let pool = SqlitePoolOptions::new()
+        .max_connections(1)
+        .connect_with(opts)
+        .await
+        .unwrap();
+    sqlx::raw_sql(INIT).execute(&pool).await.unwrap();
+    sqlx::raw_sql(VALIDATION).execute(&pool).await.unwrap();
+    sqlx::raw_sql(
+        "INSERT INTO studies VALUES ('st', 's', NULL, 't');
+         INSERT INTO participants (id, study_id, code, created_at) VALUES ('pa', 'st', 'P1', 't');
+         INSERT INTO recordings (id, study_id, participant_id, sha256, size_bytes, storage_key, start_time, uploaded_at)
+             VALUES ('r1', 'st', 'pa', 'h1', 1, 'k1', '2024-03-01T00:30:00+01:00', 't'),
+                    ('r2', 'st', 'pa', 'h2', 1, 'k2', '2024-03-01 10:00:00', 't'),
+                    ('r3', 'st', 'pa', 'h3', 1, 'k3', 'not a time', 't'),
+                    ('r4', 'st', 'pa', 'h4', 1, 'k4', NULL, 't');",
+    )
+    .execute(&pool)
+    .await
+    .unwrap();
+    sqlx::raw_sql(START_UTC).execute(&pool).await.unwrap();
+    assert_eq!(super::recordings::fill_start_utc(&pool).await.unwrap(), 2);
+    let rows: Vec<(String, Option<String>)> = sqlx::query_as("SELECT id, start_utc FROM recordings ORDER BY id")
+        .fetch_all(&pool)
+        .await
+        .unwrap();
+    let want = [
+        ("r1", Some("2024-02-29T23:30:00.000000Z")),
+        ("r2", Some("2024-03-01T10:00:00.000000Z")),
+        ("r3", None),
+        ("r4", None),
+    ];
+    let got: Vec<(&str, Option<&str>)> = rows.iter().map(|(i, u)| (i.as_str(), u.as_deref())).collect();
+    assert_eq!(got, want);
+    // Nothing left to fill: the unparsable one is looked at again and stays NULL.
+    assert_eq!(super::recordings::fill_start_utc(&pool).await.unwrap(), 0);
 }

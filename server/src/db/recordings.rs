@@ -18,8 +18,11 @@ pub struct Recording {
     /// `canonical_csv`, `mapped_csv`, `cwa`.
     pub format: Option<String>,
     pub file_name: Option<String>,
-    /// Absolute start time from the file, where it has one.
+    /// Absolute start time from the file, where it has one (as the file writes it).
     pub start_time: Option<String>,
+    /// `start_time` as a UTC instant in the database's form (a time without zone is taken as
+    /// UTC), where it parses: what date filters and ordering use.
+    pub start_utc: Option<String>,
     pub samples: Option<i64>,
     pub duration_s: Option<f64>,
     /// Device id as reported in the file.
@@ -50,8 +53,8 @@ pub struct NewRecording<'a> {
 pub async fn insert(ex: impl SqliteExecutor<'_>, r: &NewRecording<'_>) -> sqlx::Result<Recording> {
     sqlx::query_as(
         "INSERT INTO recordings (id, study_id, participant_id, device_id, sha256, size_bytes, storage_key, \
-         format, file_name, start_time, samples, duration_s, device_serial, uploaded_at, uploaded_by) \
-         VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING *",
+         format, file_name, start_time, start_utc, samples, duration_s, device_serial, uploaded_at, uploaded_by) \
+         VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING *",
     )
     .bind(new_id("re"))
     .bind(r.study_id)
@@ -63,6 +66,7 @@ pub async fn insert(ex: impl SqliteExecutor<'_>, r: &NewRecording<'_>) -> sqlx::
     .bind(r.format)
     .bind(r.file_name)
     .bind(r.start_time)
+    .bind(r.start_time.and_then(crate::timeutil::normalize))
     .bind(r.samples)
     .bind(r.duration_s)
     .bind(r.device_serial)
@@ -121,9 +125,9 @@ pub async fn list(
     sqlx::query_as(
         "SELECT r.* FROM recordings r JOIN participants p ON p.id = r.participant_id \
          WHERE r.study_id = ? AND (? IS NULL OR r.participant_id = ?) AND (? IS NULL OR p.cohort_id = ?) \
-         AND (? IS NULL OR COALESCE(r.start_time, r.uploaded_at) >= ?) \
-         AND (? IS NULL OR COALESCE(r.start_time, r.uploaded_at) < ?) \
-         ORDER BY COALESCE(r.start_time, r.uploaded_at), r.id LIMIT ? OFFSET ?",
+         AND (? IS NULL OR COALESCE(r.start_utc, r.uploaded_at) >= ?) \
+         AND (? IS NULL OR COALESCE(r.start_utc, r.uploaded_at) < ?) \
+         ORDER BY COALESCE(r.start_utc, r.uploaded_at), r.id LIMIT ? OFFSET ?",
     )
     .bind(study_id)
     .bind(f.participant_id)
@@ -138,6 +142,29 @@ pub async fn list(
     .bind(page.offset)
     .fetch_all(ex)
     .await
+}
+
+/// Fills `start_utc` of rows written before it existed (called at start-up). Rows whose start
+/// time does not parse keep NULL and are looked at again at the next start (a handful at most).
+pub async fn fill_start_utc(pool: &super::Pool) -> sqlx::Result<u64> {
+    let rows: Vec<(String, String)> =
+        sqlx::query_as("SELECT id, start_time FROM recordings WHERE start_time IS NOT NULL AND start_utc IS NULL")
+            .fetch_all(pool)
+            .await?;
+    let mut filled = 0;
+    for (id, start_time) in rows {
+        if let Some(utc) = crate::timeutil::normalize(&start_time) {
+            let mut tx = super::begin_write(pool).await?;
+            sqlx::query("UPDATE recordings SET start_utc = ? WHERE id = ?")
+                .bind(utc)
+                .bind(&id)
+                .execute(&mut *tx)
+                .await?;
+            tx.commit().await?;
+            filled += 1;
+        }
+    }
+    Ok(filled)
 }
 
 /// Deletes a recording with its jobs and results (cascade). Returns whether it existed.

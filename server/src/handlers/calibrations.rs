@@ -181,7 +181,6 @@ pub async fn create(
             issues: Vec::new(),
         });
     }
-    let committed = st.store.commit(staged).await?;
     let params = crate::jobs::calibrate::CalibrateParams {
         valid_from,
         valid_to,
@@ -193,6 +192,9 @@ pub async fn create(
         },
     };
     let params_json = serde_json::to_string(&params).map_err(|e| ApiError::Internal(e.into()))?;
+    // From the commit until the job row is written, no delete may count this object's references.
+    let refs = st.objects.adding().await;
+    let committed = st.store.commit(staged).await?;
     let outcome = async {
         let mut tx = db::begin_write(&st.pool).await?;
         let job = db::jobs::insert(
@@ -223,24 +225,19 @@ pub async fn create(
         Ok::<_, ApiError>(job)
     }
     .await;
-    match outcome {
-        Ok(job) => {
-            st.jobs.wake();
-            Ok((
-                StatusCode::CREATED,
-                Json(CalibrationCreated {
-                    profile: None,
-                    job: Some(job),
-                }),
-            ))
-        }
-        Err(e) => {
-            if committed.created {
-                super::recordings::drop_if_orphan(&st, &committed.key).await;
-            }
-            Err(e)
-        }
+    if outcome.is_err() && committed.created {
+        refs.drop_if_orphan(&st.pool, &*st.store, &committed.key).await;
     }
+    drop(refs);
+    let job = outcome?;
+    st.jobs.wake();
+    Ok((
+        StatusCode::CREATED,
+        Json(CalibrationCreated {
+            profile: None,
+            job: Some(job),
+        }),
+    ))
 }
 
 #[utoipa::path(get, path = "/api/v1/devices/{device}/calibrations", tag = "calibrations", params(PageQuery),

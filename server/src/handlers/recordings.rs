@@ -121,20 +121,6 @@ pub fn read_error(e: ReadError) -> ApiError {
     }
 }
 
-/// Deletes a just-committed object when no row refers to it (an upload that failed after the
-/// commit), so that no orphan file stays behind.
-pub async fn drop_if_orphan(st: &AppState, key: &str) {
-    match db::blobs::reference_count(&st.pool, key).await {
-        Ok(0) => {
-            if let Err(e) = st.store.delete(key).await {
-                tracing::warn!(key, error = %e, "removing an orphan object failed");
-            }
-        }
-        Ok(_) => {}
-        Err(e) => tracing::warn!(key, error = %e, "checking an object's references failed"),
-    }
-}
-
 /// Registers staged bytes as a recording of participant `p`, with its analysis job.
 async fn register(
     st: &AppState,
@@ -185,6 +171,8 @@ async fn register(
 
     let sha = staged.sha256.clone();
     let size = staged.size as i64;
+    // From the commit until the row is written, no delete may count this object's references.
+    let refs = st.objects.adding().await;
     let committed = st.store.commit(staged).await?;
     let outcome = async {
         let mut tx = db::begin_write(&st.pool).await?;
@@ -252,9 +240,10 @@ async fn register(
     .await;
     match &outcome {
         Ok((StatusCode::CREATED, _)) => st.jobs.wake(),
-        _ if committed.created => drop_if_orphan(st, &committed.key).await,
+        _ if committed.created => refs.drop_if_orphan(&st.pool, &*st.store, &committed.key).await,
         _ => {}
     }
+    drop(refs);
     outcome
 }
 
@@ -503,9 +492,9 @@ pub async fn delete(State(st): State<AppState>, auth: Auth, Path(rec): Path<Stri
     )
     .await?;
     tx.commit().await?;
-    drop_if_orphan(&st, &r.storage_key).await;
+    st.objects.drop_if_orphan(&st.pool, &*st.store, &r.storage_key).await;
     for k in heading_keys {
-        drop_if_orphan(&st, &k).await;
+        st.objects.drop_if_orphan(&st.pool, &*st.store, &k).await;
     }
     Ok(StatusCode::NO_CONTENT)
 }

@@ -87,3 +87,35 @@ pub async fn heading(
         serde_json::from_slice(&st.store.read(&row.heading_key).await?).map_err(|e| ApiError::Internal(e.into()))?;
     Ok(Json(v))
 }
+
+#[cfg(test)]
+mod tests {
+    /// Every `GET …/result` re-parses the stored report: with serde_json's default float parser
+    /// a number could come back one unit in the last place off (found in review:
+    /// 10.091666666666667 read as 10.091666666666669), so the server's document was not
+    /// `rotometer analyze --json`'s. The workspace enables serde_json's `float_roundtrip`; this
+    /// holds it to that, on the two values seen and on 200 000 random doubles.
+    #[test]
+    fn stored_numbers_read_back_bit_for_bit() {
+        let read_back = |x: f64| -> f64 {
+            let v: serde_json::Value = serde_json::from_str(&serde_json::to_string(&x).unwrap()).unwrap();
+            v.as_f64().unwrap()
+        };
+        for x in [10.091666666666667, -170.50680708830185] {
+            assert_eq!(read_back(x).to_bits(), x.to_bits(), "{x}");
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut checked = 0;
+        while checked < 200_000 {
+            // xorshift64*: no dependency needed for random bit patterns.
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            let x = f64::from_bits(state.wrapping_mul(0x2545_f491_4f6c_dd1d));
+            if x.is_finite() {
+                assert_eq!(read_back(x).to_bits(), x.to_bits(), "{x:e}");
+                checked += 1;
+            }
+        }
+    }
+}

@@ -107,31 +107,40 @@ pub async fn execute(state: &AppState, owner: &str, job: &Job, progress: Progres
     }
 
     let heading = serde_json::to_vec(&report.heading).map_err(|e| JobError::Transient(e.into()))?;
+    // From the store commit until the result row is written, no delete may count the heading
+    // object's references (another recording's identical heading series shares the file).
+    let refs = state.objects.adding().await;
     let stored = state.store.put_bytes(heading).await?;
-
-    let mut tx = db::begin_write(pool).await?;
-    let result_id = db::results::insert(
-        &mut tx,
-        &db::results::NewResult {
-            job_id: &job.id,
-            recording_id: &rec.id,
-            study_id: &rec.study_id,
-            participant_id: &rec.participant_id,
-            params_json: &job.params_json,
-            calibration_profile_id: profile_id.as_deref(),
-            calibration_warning: warning.as_deref(),
-            heading_key: &stored.key,
-            report: &report,
-        },
-    )
-    .await
-    .map_err(JobError::Transient)?;
-    if !db::jobs::complete(&mut *tx, &job.id, owner, Some(&result_id), profile_id.as_deref()).await? {
-        drop(tx); // rolls back: another worker owns the job now
-        return Err(JobError::LeaseLost);
+    let outcome = async {
+        let mut tx = db::begin_write(pool).await?;
+        let result_id = db::results::insert(
+            &mut tx,
+            &db::results::NewResult {
+                job_id: &job.id,
+                recording_id: &rec.id,
+                study_id: &rec.study_id,
+                participant_id: &rec.participant_id,
+                params_json: &job.params_json,
+                calibration_profile_id: profile_id.as_deref(),
+                calibration_warning: warning.as_deref(),
+                heading_key: &stored.key,
+                report: &report,
+            },
+        )
+        .await
+        .map_err(JobError::Transient)?;
+        if !db::jobs::complete(&mut *tx, &job.id, owner, Some(&result_id), profile_id.as_deref()).await? {
+            drop(tx); // rolls back: another worker owns the job now
+            return Err(JobError::LeaseLost);
+        }
+        tx.commit().await?;
+        Ok(())
     }
-    tx.commit().await?;
-    Ok(())
+    .await;
+    if outcome.is_err() && stored.created {
+        refs.drop_if_orphan(pool, &*state.store, &stored.key).await;
+    }
+    outcome
 }
 
 #[cfg(test)]

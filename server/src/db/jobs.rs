@@ -191,6 +191,17 @@ pub async fn heartbeat(
 
 /// Marks the job succeeded, fenced by the lease owner. Run in the transaction that writes the
 /// results; `false` = the lease was lost and the transaction must be rolled back.
+/// Whether `owner` still holds the running job `id` (false when the lease went to another worker
+/// or the job is gone with its recording).
+pub async fn holds_lease(ex: impl SqliteExecutor<'_>, id: &str, owner: &str) -> sqlx::Result<bool> {
+    let n: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM jobs WHERE id = ? AND lease_owner = ? AND state = 'running'")
+        .bind(id)
+        .bind(owner)
+        .fetch_one(ex)
+        .await?;
+    Ok(n == 1)
+}
+
 pub async fn complete(
     ex: impl SqliteExecutor<'_>,
     id: &str,

@@ -113,6 +113,11 @@ pub async fn execute(state: &AppState, owner: &str, job: &Job, progress: Progres
     let stored = state.store.put_bytes(heading).await?;
     let outcome = async {
         let mut tx = db::begin_write(pool).await?;
+        // Fenced first: a job deleted with its recording while it ran (or taken over) stores
+        // nothing, and its result row would only fail the recording's foreign key and be retried.
+        if !db::jobs::holds_lease(&mut *tx, &job.id, owner).await? {
+            return Err(JobError::LeaseLost);
+        }
         let result_id = db::results::insert(
             &mut tx,
             &db::results::NewResult {

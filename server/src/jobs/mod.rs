@@ -30,7 +30,8 @@ pub enum JobError {
     /// Infrastructure trouble: retried with back-off.
     #[error("{0:#}")]
     Transient(#[from] anyhow::Error),
-    /// Another worker owns the job now; nothing may be written.
+    /// Another worker owns the job now, or the job was deleted with its recording; nothing may
+    /// be written.
     #[error("lease lost")]
     LeaseLost,
 }
@@ -149,7 +150,7 @@ async fn run_one(state: &AppState, owner: &str, job: Job, shutdown: &mut watch::
     match outcome {
         Some(Ok(())) => tracing::info!(parent: &span, "job succeeded"),
         Some(Err(JobError::LeaseLost)) => {
-            tracing::warn!(parent: &span, "lease lost; result discarded")
+            tracing::warn!(parent: &span, "lease lost or job deleted; result discarded")
         }
         Some(Err(JobError::Permanent(msg))) => {
             tracing::warn!(parent: &span, error = %msg, "job failed");

@@ -13,6 +13,9 @@ pub struct GatedSample {
     pub inside: bool,
     /// The first sample of a segment: reset the counters before feeding it.
     pub segment_start: bool,
+    /// Turns in progress are void at this sample (the filter restarted here, e.g. after a
+    /// mounting change): reset the counters before feeding it. Set by [`super::Ambulation`].
+    pub reset_counters: bool,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -112,6 +115,7 @@ impl SegmentGate {
             heading_deg,
             inside,
             segment_start,
+            reset_counters: false,
         })
     }
 

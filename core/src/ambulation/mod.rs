@@ -67,6 +67,11 @@ pub struct Ambulation {
     detector: WalkingDetector,
     gate: SegmentGate,
     segments: Vec<WalkingSegment>,
+    /// Times of samples at which the counters must reset, in order, waiting for the gate to
+    /// release those samples (the gate runs seconds behind the samples pushed); the first of
+    /// them in `next_reset_s` (infinite when none), so that a sample costs one comparison.
+    resets: std::collections::VecDeque<f64>,
+    next_reset_s: f64,
 }
 
 impl Ambulation {
@@ -75,6 +80,8 @@ impl Ambulation {
             detector: WalkingDetector::new(params)?,
             gate: SegmentGate::new(),
             segments: Vec::new(),
+            resets: std::collections::VecDeque::new(),
+            next_reset_s: f64::INFINITY,
         })
     }
 
@@ -85,9 +92,31 @@ impl Ambulation {
         self.gate.push(t_s, heading_deg);
     }
 
+    /// Marks the sample at `t_s` (about to be pushed) as one where turns in progress are
+    /// void: its [`GatedSample::reset_counters`] is set when the gate releases it. Resetting the
+    /// counters when the sample is pushed would be early by the gate's delay, and the samples
+    /// still held before it would be counted from the new origin.
+    pub fn reset_counters_at(&mut self, t_s: f64) {
+        if self.next_reset_s == f64::INFINITY {
+            self.next_reset_s = t_s;
+        } else {
+            self.resets.push_back(t_s);
+        }
+    }
+
     /// The next decided heading sample, in order.
     #[inline]
     pub fn pop(&mut self) -> Option<GatedSample> {
+        let mut g = self.pop_decided()?;
+        if g.t_s >= self.next_reset_s {
+            g.reset_counters = true;
+            self.next_reset_s = self.resets.pop_front().unwrap_or(f64::INFINITY);
+        }
+        Some(g)
+    }
+
+    #[inline]
+    fn pop_decided(&mut self) -> Option<GatedSample> {
         if let Some(g) = self.gate.pop() {
             return Some(g);
         }
@@ -213,6 +242,38 @@ mod tests {
         let want = [(14.0 - 5.0) * 1.8, (25.0 - 15.5) * 1.8];
         for (s, w) in segs.iter().zip(want) {
             assert!((s.steps as f64 - w).abs() <= 3.0, "{s:?} vs {w}");
+        }
+    }
+
+    #[test]
+    fn a_counter_reset_travels_with_its_sample_through_the_gate() {
+        // Resets marked at 12.00 s and 18.50 s, inside a walk 5–25 s: each comes out on exactly
+        // that sample — released seconds after it was pushed — and on no other.
+        let samples = walk(30.0, &[(5.0, 25.0)], (f64::NAN, f64::NAN));
+        let mut amb = Ambulation::new(AmbulationParams::default()).unwrap();
+        let mut out = Vec::new();
+        let mut held_at_reset = Vec::new();
+        for s in &samples {
+            if s.t_s == 12.0 || s.t_s == 18.5 {
+                amb.reset_counters_at(s.t_s);
+                held_at_reset.push(out.len());
+            }
+            amb.push(s.t_s, s.acc_g, s.gyr_dps, 0.0);
+            while let Some(g) = amb.pop() {
+                out.push(g);
+            }
+        }
+        amb.finish();
+        while let Some(g) = amb.pop() {
+            out.push(g);
+        }
+        assert_eq!(out.len(), samples.len());
+        let resets: Vec<f64> = out.iter().filter(|g| g.reset_counters).map(|g| g.t_s).collect();
+        assert_eq!(resets, [12.0, 18.5]);
+        // When the resets were marked, the gate still held earlier samples (the reason the
+        // reset must not be applied to the counters at push time).
+        for (n, t) in held_at_reset.iter().zip([12.0, 18.5]) {
+            assert!(out[*n].t_s < t - 0.1, "the first sample held at {t} is {}", out[*n].t_s);
         }
     }
 

@@ -421,8 +421,13 @@ impl Processor {
         if f.break_heading {
             self.heading.break_continuity();
         }
+        // With ambulation on the counters run behind the gate: the reset travels with the
+        // sample through it.
         if f.reset_counters {
-            self.counters.reset();
+            match &mut self.ambulation {
+                None => self.counters.reset(),
+                Some(a) => a.reset_counters_at(f.t_s),
+            }
         }
         let h = self.heading.update(&f.q);
         observer.heading(f.t_s, h);
@@ -594,7 +599,7 @@ impl Processor {
 /// Feeds one gated heading sample to the counters: reset at a segment start, count only inside.
 #[inline]
 fn count_gated(counters: &mut TurnCounters, turns: &mut Vec<TurnEvent>, g: GatedSample) {
-    if g.segment_start {
+    if g.segment_start || g.reset_counters {
         counters.reset();
     }
     if g.inside {

@@ -172,8 +172,12 @@ async fn bad_input_is_refused_cleanly() {
     let r = c.send(c.http.post(c.url(&up)).multipart(form(good.clone()))).await;
     assert_eq!(r.status, 201, "{}", r.text);
     let by_form = r.json["recording"]["id"].clone();
-    let r = c.put_bytes(&up, good).await;
+    let r = c.put_bytes(&up, good.clone()).await;
     assert_eq!(r.status, 200, "{}", r.text);
     assert_eq!(r.json["recording"]["id"], by_form);
+    assert_eq!(recordings().await, 1);
+    // A bad device id is refused for bytes already stored too (was: 200 with the existing
+    // recording, as a duplicate, without looking at the id).
+    c.put_bytes(&format!("{up}?device=de_nope"), good).await.problem(400);
     assert_eq!(recordings().await, 1);
 }

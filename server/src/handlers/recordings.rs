@@ -141,6 +141,16 @@ async fn register(
             }),
         )
     };
+    // A device given by id must be one of this study's, duplicate or not (a bad id is the
+    // client's mistake whatever the bytes are).
+    let given_device = match opts.device.as_deref() {
+        Some(d) => Some(
+            db::devices::get(&st.pool, study, d)
+                .await?
+                .ok_or_else(|| ApiError::bad_request(format!("device '{d}' is not a device of this study")))?,
+        ),
+        None => None,
+    };
     // Fast path for a duplicate: no parse, no write.
     if let Some(rec) = db::recordings::find_by_sha256(&st.pool, study, &staged.sha256).await? {
         let job = db::jobs::list_for_recording(&st.pool, &rec.id)
@@ -154,12 +164,8 @@ async fn register(
     let inspection = join_check(check).await?;
 
     // The device: given, else the one whose serial the file reports.
-    let device = match opts.device.as_deref() {
-        Some(d) => Some(
-            db::devices::get(&st.pool, study, d)
-                .await?
-                .ok_or_else(|| ApiError::bad_request(format!("device '{d}' is not a device of this study")))?,
-        ),
+    let device = match given_device {
+        Some(d) => Some(d),
         None => match inspection.device_serial.as_deref() {
             Some(serial) => db::devices::find_by_serial(&st.pool, study, serial).await?,
             None => None,

@@ -29,7 +29,9 @@ pub struct Args {
     #[arg(long)]
     pub calibration: Option<PathBuf>,
     /// `auto` (vertical axis from gravity) or signed sensor axes for body x,y,z, e.g. `-z,y,x`.
-    #[arg(long, default_value = "auto")]
+    /// (A value starting with `-` is taken as the value, so `--mounting -z,y,x` works as
+    /// written, not only `--mounting=-z,y,x`.)
+    #[arg(long, default_value = "auto", allow_hyphen_values = true)]
     pub mounting: MountingSpec,
     /// `auto`: estimate the gyroscope zero-rate offset from motionless periods (running mean);
     /// `track`: re-estimate it at each rest period and interpolate between them (120 s
@@ -182,7 +184,10 @@ pub fn write_table(out: &mut impl Write, r: &AnalysisReport) -> std::io::Result<
     }
     writeln!(out, "{} segment(s), {} turn event(s)", r.segments.len(), r.turns.len())?;
     writeln!(out, "{:>6} {:>6} {:>6} {:>7}", "level", "left", "right", "LI")?;
-    for (level, c) in &r.counts {
+    // The counts are keyed by the level's text (JSON object keys), which sorts "90" last.
+    let mut levels: Vec<_> = r.counts.iter().collect();
+    levels.sort_by_key(|(level, _)| level.parse::<u32>().unwrap_or(u32::MAX));
+    for (level, c) in levels {
         let li = c
             .laterality_index
             .map(|v| format!("{v:+.2}"))

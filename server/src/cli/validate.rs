@@ -39,7 +39,9 @@ pub struct Args {
     #[arg(long)]
     pub mapping: Option<PathBuf>,
     /// `auto` or signed sensor axes for body x,y,z, e.g. `-z,y,x`.
-    #[arg(long, default_value = "auto")]
+    /// (A value starting with `-` is taken as the value, so `--mounting -z,y,x` works as
+    /// written, not only `--mounting=-z,y,x`.)
+    #[arg(long, default_value = "auto", allow_hyphen_values = true)]
     pub mounting: MountingSpec,
     /// Largest difference between a measured event's aligned time and its reference event, s.
     #[arg(long, default_value_t = validation::classify::DEFAULT_TOLERANCE_S)]

@@ -50,3 +50,99 @@ impl utoipa::Modify for BearerAuth {
 pub async fn document() -> Json<utoipa::openapi::OpenApi> {
     Json(ApiDoc::openapi())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::ApiDoc;
+    use std::collections::{BTreeMap, BTreeSet};
+    use utoipa::OpenApi;
+
+    const METHODS: [&str; 8] = ["get", "put", "post", "delete", "options", "head", "patch", "trace"];
+
+    /// Holds the served document to what OpenAPI 3.1 requires and validators check (found in
+    /// review: 208 errors from openapi-spec-validator): path templates and `in: path`
+    /// parameters match one to one, query parameters are `in: query`, every response has a
+    /// description, operation ids are unique.
+    #[test]
+    fn document_is_consistent() {
+        let doc = serde_json::to_value(ApiDoc::openapi()).unwrap();
+        let paths = doc["paths"].as_object().expect("paths");
+        assert!(paths.len() > 30, "{} paths", paths.len());
+        let mut ids: BTreeMap<String, String> = BTreeMap::new();
+        let mut problems = Vec::new();
+        for (path, item) in paths {
+            let template: Vec<&str> = path.split('{').skip(1).map(|s| s.split('}').next().unwrap()).collect();
+            for method in METHODS {
+                let Some(op) = item.get(method) else { continue };
+                let at = format!("{} {path}", method.to_uppercase());
+                let params = op["parameters"].as_array().cloned().unwrap_or_default();
+                let mut seen = BTreeSet::new();
+                for p in &params {
+                    let name = p["name"].as_str().unwrap_or_default();
+                    let place = p["in"].as_str().unwrap_or_default();
+                    if !seen.insert((name.to_string(), place.to_string())) {
+                        problems.push(format!("{at}: parameter {name} ({place}) declared twice"));
+                    }
+                    if place == "path" {
+                        if !template.contains(&name) {
+                            problems.push(format!("{at}: path parameter {name} is not in the template"));
+                        }
+                        if p["required"] != serde_json::Value::Bool(true) {
+                            problems.push(format!("{at}: path parameter {name} is not required"));
+                        }
+                    }
+                }
+                for name in &template {
+                    let n = params
+                        .iter()
+                        .filter(|p| p["in"] == "path" && p["name"] == *name)
+                        .count();
+                    if n != 1 {
+                        problems.push(format!("{at}: {{{name}}} declared {n} times as a path parameter"));
+                    }
+                }
+                let responses = op["responses"].as_object().cloned().unwrap_or_default();
+                if responses.is_empty() {
+                    problems.push(format!("{at}: no responses"));
+                }
+                for (status, r) in &responses {
+                    if r["description"].as_str().is_none_or(|d| d.trim().is_empty()) {
+                        problems.push(format!("{at}: response {status} has no description"));
+                    }
+                }
+                match op["operationId"].as_str() {
+                    None | Some("") => problems.push(format!("{at}: no operationId")),
+                    Some(id) => {
+                        if let Some(first) = ids.insert(id.to_string(), at.clone()) {
+                            problems.push(format!("{at}: operationId {id} also used by {first}"));
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            problems.is_empty(),
+            "{} problems:\n{}",
+            problems.len(),
+            problems.join("\n")
+        );
+
+        // Query structs are query parameters, optional unless the field is required.
+        let upload = &doc["paths"]["/api/v1/studies/{study}/participants/{participant}/recordings"]["put"];
+        for name in ["device", "method", "beta", "mounting"] {
+            let p = upload["parameters"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|p| p["name"] == name)
+                .unwrap_or_else(|| panic!("upload has no parameter {name}"));
+            assert_eq!(p["in"], "query", "{name}: {p}");
+            assert_ne!(p["required"], serde_json::Value::Bool(true), "{name}: {p}");
+        }
+        let studies = &doc["paths"]["/api/v1/studies"]["get"]["parameters"];
+        for name in ["limit", "offset"] {
+            let p = studies.as_array().unwrap().iter().find(|p| p["name"] == name).unwrap();
+            assert_eq!(p["in"], "query", "{name}: {p}");
+        }
+    }
+}

@@ -15,6 +15,7 @@ use rotometer_core::calibration::CalibrationProfile;
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct CreateQuery {
     /// Validity start (RFC 3339 or a date). Default: the profile's `calibrated_at` (JSON) or
     /// the session's start time, else now.
@@ -63,8 +64,8 @@ fn norm_opt(v: Option<&str>, name: &str) -> ApiResult<Option<String>> {
 /// recording format), streamed, checked like a recording upload (422 with every problem), and
 /// fitted by a `calibrate` job (201 with `job`); the job's success adds the profile version,
 /// a session failing its checks fails the job with the reasons.
-#[utoipa::path(post, path = "/api/v1/devices/{device}/calibrations", tag = "calibrations", params(CreateQuery),
-    responses((status = 201, body = CalibrationCreated), (status = 422, body = crate::error::Problem)))]
+#[utoipa::path(post, path = "/api/v1/devices/{device}/calibrations", operation_id = "calibrations_create", tag = "calibrations", params(("device" = String, Path, description = "device id"), CreateQuery),
+    responses((status = 201, description = "the calibration profile or its calibration job", body = CalibrationCreated), (status = 422, description = "input not usable; `issues` says where and why (problem+json)", body = crate::error::Problem)))]
 pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
@@ -240,8 +241,8 @@ pub async fn create(
     ))
 }
 
-#[utoipa::path(get, path = "/api/v1/devices/{device}/calibrations", tag = "calibrations", params(PageQuery),
-    responses((status = 200, body = Paged<ProfileRow>)))]
+#[utoipa::path(get, path = "/api/v1/devices/{device}/calibrations", operation_id = "calibrations_list", tag = "calibrations", params(("device" = String, Path, description = "device id"), PageQuery),
+    responses((status = 200, description = "one page of the device's calibration profiles", body = Paged<ProfileRow>)))]
 pub async fn list(
     State(st): State<AppState>,
     auth: Auth,
@@ -256,8 +257,9 @@ pub async fn list(
     )))
 }
 
-#[utoipa::path(get, path = "/api/v1/devices/{device}/calibrations/{calibration}", tag = "calibrations",
-    responses((status = 200, body = ProfileView)))]
+#[utoipa::path(get, path = "/api/v1/devices/{device}/calibrations/{calibration}", operation_id = "calibrations_get", tag = "calibrations",
+    params(("device" = String, Path, description = "device id"), ("calibration" = String, Path, description = "calibration profile id")),
+    responses((status = 200, description = "the calibration profile with its quality report", body = ProfileView)))]
 pub async fn get(
     State(st): State<AppState>,
     auth: Auth,

@@ -17,8 +17,9 @@ pub struct CohortFields {
     pub description: Option<String>,
 }
 
-#[utoipa::path(post, path = "/api/v1/studies/{study}/cohorts", tag = "cohorts", request_body = CohortFields,
-    responses((status = 201, body = Cohort), (status = 409, body = crate::error::Problem)))]
+#[utoipa::path(post, path = "/api/v1/studies/{study}/cohorts", operation_id = "cohorts_create", tag = "cohorts", request_body = CohortFields,
+    params(("study" = String, Path, description = "study id")),
+    responses((status = 201, description = "the new cohort", body = Cohort), (status = 409, description = "conflict (problem+json)", body = crate::error::Problem)))]
 pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
@@ -45,8 +46,8 @@ pub async fn create(
     Ok((StatusCode::CREATED, Json(c)))
 }
 
-#[utoipa::path(get, path = "/api/v1/studies/{study}/cohorts", tag = "cohorts", params(PageQuery),
-    responses((status = 200, body = Paged<Cohort>)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/cohorts", operation_id = "cohorts_list", tag = "cohorts", params(("study" = String, Path, description = "study id"), PageQuery),
+    responses((status = 200, description = "one page of the study's cohorts", body = Paged<Cohort>)))]
 pub async fn list(
     State(st): State<AppState>,
     auth: Auth,
@@ -58,8 +59,9 @@ pub async fn list(
     Ok(Json(Paged::new(db::cohorts::list(&st.pool, &study, page).await?, page)))
 }
 
-#[utoipa::path(get, path = "/api/v1/studies/{study}/cohorts/{cohort}", tag = "cohorts",
-    responses((status = 200, body = Cohort)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/cohorts/{cohort}", operation_id = "cohorts_get", tag = "cohorts",
+    params(("study" = String, Path, description = "study id"), ("cohort" = String, Path, description = "cohort id")),
+    responses((status = 200, description = "the cohort", body = Cohort)))]
 pub async fn get(
     State(st): State<AppState>,
     auth: Auth,
@@ -72,8 +74,9 @@ pub async fn get(
         .ok_or_else(|| ApiError::not_found(format_args!("cohort '{cohort}'")))
 }
 
-#[utoipa::path(patch, path = "/api/v1/studies/{study}/cohorts/{cohort}", tag = "cohorts", request_body = CohortFields,
-    responses((status = 200, body = Cohort)))]
+#[utoipa::path(patch, path = "/api/v1/studies/{study}/cohorts/{cohort}", operation_id = "cohorts_update", tag = "cohorts", request_body = CohortFields,
+    params(("study" = String, Path, description = "study id"), ("cohort" = String, Path, description = "cohort id")),
+    responses((status = 200, description = "the updated cohort", body = Cohort)))]
 pub async fn update(
     State(st): State<AppState>,
     auth: Auth,
@@ -110,8 +113,9 @@ pub async fn update(
 }
 
 /// Deletes a cohort (study admin); its participants stay, without a cohort.
-#[utoipa::path(delete, path = "/api/v1/studies/{study}/cohorts/{cohort}", tag = "cohorts",
-    responses((status = 204)))]
+#[utoipa::path(delete, path = "/api/v1/studies/{study}/cohorts/{cohort}", operation_id = "cohorts_delete", tag = "cohorts",
+    params(("study" = String, Path, description = "study id"), ("cohort" = String, Path, description = "cohort id")),
+    responses((status = 204, description = "deleted")))]
 pub async fn delete(
     State(st): State<AppState>,
     auth: Auth,

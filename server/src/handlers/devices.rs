@@ -28,8 +28,9 @@ pub fn check_mounting(m: &str) -> ApiResult<()> {
         .map_err(|e| ApiError::bad_request(e.to_string()))
 }
 
-#[utoipa::path(post, path = "/api/v1/studies/{study}/devices", tag = "devices", request_body = DeviceFields,
-    responses((status = 201, body = Device), (status = 409, body = crate::error::Problem)))]
+#[utoipa::path(post, path = "/api/v1/studies/{study}/devices", operation_id = "devices_create", tag = "devices", request_body = DeviceFields,
+    params(("study" = String, Path, description = "study id")),
+    responses((status = 201, description = "the new device", body = Device), (status = 409, description = "conflict (problem+json)", body = crate::error::Problem)))]
 pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
@@ -58,8 +59,8 @@ pub async fn create(
     Ok((StatusCode::CREATED, Json(d)))
 }
 
-#[utoipa::path(get, path = "/api/v1/studies/{study}/devices", tag = "devices", params(PageQuery),
-    responses((status = 200, body = Paged<Device>)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/devices", operation_id = "devices_list", tag = "devices", params(("study" = String, Path, description = "study id"), PageQuery),
+    responses((status = 200, description = "one page of the study's devices", body = Paged<Device>)))]
 pub async fn list(
     State(st): State<AppState>,
     auth: Auth,
@@ -71,8 +72,9 @@ pub async fn list(
     Ok(Json(Paged::new(db::devices::list(&st.pool, &study, page).await?, page)))
 }
 
-#[utoipa::path(get, path = "/api/v1/studies/{study}/devices/{device}", tag = "devices",
-    responses((status = 200, body = Device)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/devices/{device}", operation_id = "devices_get", tag = "devices",
+    params(("study" = String, Path, description = "study id"), ("device" = String, Path, description = "device id")),
+    responses((status = 200, description = "the device", body = Device)))]
 pub async fn get(
     State(st): State<AppState>,
     auth: Auth,
@@ -85,8 +87,9 @@ pub async fn get(
         .ok_or_else(|| ApiError::not_found(format_args!("device '{d}'")))
 }
 
-#[utoipa::path(patch, path = "/api/v1/studies/{study}/devices/{device}", tag = "devices", request_body = DeviceFields,
-    responses((status = 200, body = Device)))]
+#[utoipa::path(patch, path = "/api/v1/studies/{study}/devices/{device}", operation_id = "devices_update", tag = "devices", request_body = DeviceFields,
+    params(("study" = String, Path, description = "study id"), ("device" = String, Path, description = "device id")),
+    responses((status = 200, description = "the updated device", body = Device)))]
 pub async fn update(
     State(st): State<AppState>,
     auth: Auth,

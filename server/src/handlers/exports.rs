@@ -27,8 +27,9 @@ fn csv_err(e: impl std::fmt::Display) -> ApiError {
 
 /// `participant_code,cohort,recording_id,result_id,level_deg,direction,start_s,end_s,angle_deg`
 /// for the newest result of every recording.
-#[utoipa::path(get, path = "/api/v1/studies/{study}/export/turns.csv", tag = "exports",
-    responses((status = 200, content_type = "text/csv", body = String)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/export/turns.csv", operation_id = "exports_turns", tag = "exports",
+    params(("study" = String, Path, description = "study id")),
+    responses((status = 200, description = "turn events as CSV", content_type = "text/csv", body = String)))]
 pub async fn turns(State(st): State<AppState>, auth: Auth, Path(study): Path<String>) -> ApiResult<Response> {
     study_for(&st, &auth, &study, Role::Viewer).await?;
     let rows = db::results::turns_for_study(&st.pool, &study).await?;
@@ -68,8 +69,9 @@ fn opt(v: Option<f64>) -> String {
 
 /// One row per participant and level:
 /// `participant_code,cohort,recordings,walking_hours,level_deg,left,right,laterality_index,binomial_p,left_per_hour,right_per_hour`.
-#[utoipa::path(get, path = "/api/v1/studies/{study}/export/summary.csv", tag = "exports",
-    responses((status = 200, content_type = "text/csv", body = String)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/export/summary.csv", operation_id = "exports_summary", tag = "exports",
+    params(("study" = String, Path, description = "study id")),
+    responses((status = 200, description = "per-participant summary as CSV", content_type = "text/csv", body = String)))]
 pub async fn summary(State(st): State<AppState>, auth: Auth, Path(study): Path<String>) -> ApiResult<Response> {
     study_for(&st, &auth, &study, Role::Viewer).await?;
     let cohorts: std::collections::HashMap<String, String> = db::cohorts::list(

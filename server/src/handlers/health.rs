@@ -5,7 +5,7 @@ use axum::Json;
 use axum::extract::State;
 use axum::http::StatusCode;
 
-#[utoipa::path(get, path = "/healthz", tag = "operations",
+#[utoipa::path(get, path = "/healthz", operation_id = "health_healthz", tag = "operations",
     responses((status = 200, description = "serving"), (status = 503, description = "database unavailable")))]
 pub async fn healthz(State(st): State<AppState>) -> (StatusCode, Json<serde_json::Value>) {
     match crate::db::ping(&st.pool).await {

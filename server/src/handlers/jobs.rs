@@ -52,8 +52,9 @@ pub async fn job_for(st: &AppState, auth: &Auth, id: &str, min: Role) -> ApiResu
     Ok(job)
 }
 
-#[utoipa::path(get, path = "/api/v1/jobs/{job}", tag = "jobs",
-    responses((status = 200, body = JobView), (status = 404, body = crate::error::Problem)))]
+#[utoipa::path(get, path = "/api/v1/jobs/{job}", operation_id = "jobs_get", tag = "jobs",
+    params(("job" = String, Path, description = "job id")),
+    responses((status = 200, description = "the job and, once it succeeded, a short view of its result", body = JobView), (status = 404, description = "not found, or not visible to this token (problem+json)", body = crate::error::Problem)))]
 pub async fn get(State(st): State<AppState>, auth: Auth, Path(id): Path<String>) -> ApiResult<Json<JobView>> {
     let job = job_for(&st, &auth, &id, Role::Viewer).await?;
     let result = match (&job.result_id, &job.recording_id) {
@@ -91,6 +92,7 @@ pub async fn get(State(st): State<AppState>, auth: Auth, Path(id): Path<String>)
 }
 
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct ListQuery {
     /// Only jobs in this state.
     pub state: Option<String>,
@@ -98,8 +100,8 @@ pub struct ListQuery {
     pub offset: Option<i64>,
 }
 
-#[utoipa::path(get, path = "/api/v1/studies/{study}/jobs", tag = "jobs", params(ListQuery),
-    responses((status = 200, body = Paged<Job>)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/jobs", operation_id = "jobs_list", tag = "jobs", params(("study" = String, Path, description = "study id"), ListQuery),
+    responses((status = 200, description = "one page of the study's jobs", body = Paged<Job>)))]
 pub async fn list(
     State(st): State<AppState>,
     auth: Auth,

@@ -27,6 +27,7 @@ pub const MAX_LIMIT: i64 = 1000;
 
 /// `?limit=&offset=` of every list.
 #[derive(Debug, Clone, Copy, Default, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct PageQuery {
     /// Items per page (default 100, at most 1000).
     pub limit: Option<i64>,

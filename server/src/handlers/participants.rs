@@ -36,8 +36,9 @@ async fn check_cohort(st: &AppState, study: &str, cohort: Option<&str>) -> ApiRe
     Ok(())
 }
 
-#[utoipa::path(post, path = "/api/v1/studies/{study}/participants", tag = "participants", request_body = ParticipantFields,
-    responses((status = 201, body = Participant), (status = 409, body = crate::error::Problem)))]
+#[utoipa::path(post, path = "/api/v1/studies/{study}/participants", operation_id = "participants_create", tag = "participants", request_body = ParticipantFields,
+    params(("study" = String, Path, description = "study id")),
+    responses((status = 201, description = "the new participant", body = Participant), (status = 409, description = "conflict (problem+json)", body = crate::error::Problem)))]
 pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
@@ -67,6 +68,7 @@ pub async fn create(
 }
 
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct ListQuery {
     /// Only participants of this cohort.
     pub cohort: Option<String>,
@@ -74,8 +76,8 @@ pub struct ListQuery {
     pub offset: Option<i64>,
 }
 
-#[utoipa::path(get, path = "/api/v1/studies/{study}/participants", tag = "participants", params(ListQuery),
-    responses((status = 200, body = Paged<Participant>)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/participants", operation_id = "participants_list", tag = "participants", params(("study" = String, Path, description = "study id"), ListQuery),
+    responses((status = 200, description = "one page of the study's participants", body = Paged<Participant>)))]
 pub async fn list(
     State(st): State<AppState>,
     auth: Auth,
@@ -94,8 +96,9 @@ pub async fn list(
     )))
 }
 
-#[utoipa::path(get, path = "/api/v1/studies/{study}/participants/{participant}", tag = "participants",
-    responses((status = 200, body = Participant)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/participants/{participant}", operation_id = "participants_get", tag = "participants",
+    params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id")),
+    responses((status = 200, description = "the participant", body = Participant)))]
 pub async fn get(
     State(st): State<AppState>,
     auth: Auth,
@@ -109,8 +112,9 @@ pub async fn get(
 }
 
 /// Updates fields; `"cohort_id": ""` removes the participant from their cohort.
-#[utoipa::path(patch, path = "/api/v1/studies/{study}/participants/{participant}", tag = "participants", request_body = ParticipantFields,
-    responses((status = 200, body = Participant)))]
+#[utoipa::path(patch, path = "/api/v1/studies/{study}/participants/{participant}", operation_id = "participants_update", tag = "participants", request_body = ParticipantFields,
+    params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id")),
+    responses((status = 200, description = "the updated participant", body = Participant)))]
 pub async fn update(
     State(st): State<AppState>,
     auth: Auth,
@@ -149,8 +153,9 @@ pub async fn update(
 }
 
 /// Deletes a participant without recordings (study admin).
-#[utoipa::path(delete, path = "/api/v1/studies/{study}/participants/{participant}", tag = "participants",
-    responses((status = 204), (status = 409, body = crate::error::Problem)))]
+#[utoipa::path(delete, path = "/api/v1/studies/{study}/participants/{participant}", operation_id = "participants_delete", tag = "participants",
+    params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id")),
+    responses((status = 204, description = "deleted"), (status = 409, description = "conflict (problem+json)", body = crate::error::Problem)))]
 pub async fn delete(
     State(st): State<AppState>,
     auth: Auth,

@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 
 /// Analysis options of an upload (query) or a re-analysis (JSON body).
 #[derive(Debug, Clone, Default, Deserialize, utoipa::IntoParams, utoipa::ToSchema)]
+#[into_params(parameter_in = Query)]
 #[serde(deny_unknown_fields)]
 pub struct AnalysisOptions {
     /// Device id (as registered in this study). Default: the device whose serial the file
@@ -263,10 +264,10 @@ async fn participant_for_upload(st: &AppState, auth: &Auth, study: &str, p: &str
 
 /// Uploads a recording as the raw request body (streamed; any size up to the limit).
 /// 201 with the new recording and its job, or 200 with the existing one for identical bytes.
-#[utoipa::path(put, path = "/api/v1/studies/{study}/participants/{participant}/recordings", tag = "recordings",
-    params(AnalysisOptions), request_body(content = Vec<u8>, content_type = "application/octet-stream"),
-    responses((status = 201, body = UploadResponse), (status = 200, body = UploadResponse),
-        (status = 413, body = crate::error::Problem), (status = 422, body = crate::error::Problem)))]
+#[utoipa::path(put, path = "/api/v1/studies/{study}/participants/{participant}/recordings", operation_id = "recordings_upload_raw", tag = "recordings",
+    params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id"), AnalysisOptions), request_body(content = Vec<u8>, content_type = "application/octet-stream"),
+    responses((status = 201, description = "the new recording and its analysis job", body = UploadResponse), (status = 200, description = "these bytes were already uploaded to this study: the existing recording and its newest job", body = UploadResponse),
+        (status = 413, description = "body larger than the configured limit (problem+json)", body = crate::error::Problem), (status = 422, description = "input not usable; `issues` says where and why (problem+json)", body = crate::error::Problem)))]
 pub async fn upload_raw(
     State(st): State<AppState>,
     auth: Auth,
@@ -310,9 +311,9 @@ async fn join_check(check: EarlyCheck) -> ApiResult<analysis::Inspection> {
 
 /// Uploads a recording as `multipart/form-data` (field `file`; the dashboard's form). Options
 /// are query parameters as for PUT; the file name defaults to the part's file name.
-#[utoipa::path(post, path = "/api/v1/studies/{study}/participants/{participant}/recordings", tag = "recordings",
-    params(AnalysisOptions),
-    responses((status = 201, body = UploadResponse), (status = 200, body = UploadResponse)))]
+#[utoipa::path(post, path = "/api/v1/studies/{study}/participants/{participant}/recordings", operation_id = "recordings_upload_multipart", tag = "recordings",
+    params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id"), AnalysisOptions),
+    responses((status = 201, description = "the new recording and its analysis job", body = UploadResponse), (status = 200, description = "these bytes were already uploaded to this study: the existing recording and its newest job", body = UploadResponse)))]
 pub async fn upload_multipart(
     State(st): State<AppState>,
     auth: Auth,
@@ -346,6 +347,7 @@ pub async fn upload_multipart(
 
 /// Filters of the recording list.
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct ListQuery {
     pub participant: Option<String>,
     pub cohort: Option<String>,
@@ -357,8 +359,8 @@ pub struct ListQuery {
     pub offset: Option<i64>,
 }
 
-#[utoipa::path(get, path = "/api/v1/studies/{study}/recordings", tag = "recordings", params(ListQuery),
-    responses((status = 200, body = Paged<Recording>)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/recordings", operation_id = "recordings_list", tag = "recordings", params(("study" = String, Path, description = "study id"), ListQuery),
+    responses((status = 200, description = "one page of the study's recordings", body = Paged<Recording>)))]
 pub async fn list(
     State(st): State<AppState>,
     auth: Auth,
@@ -405,15 +407,17 @@ pub async fn recording_for(st: &AppState, auth: &Auth, rec: &str, min: Role) -> 
     Ok(r)
 }
 
-#[utoipa::path(get, path = "/api/v1/recordings/{recording}", tag = "recordings",
-    responses((status = 200, body = Recording)))]
+#[utoipa::path(get, path = "/api/v1/recordings/{recording}", operation_id = "recordings_get", tag = "recordings",
+    params(("recording" = String, Path, description = "recording id")),
+    responses((status = 200, description = "the recording", body = Recording)))]
 pub async fn get(State(st): State<AppState>, auth: Auth, Path(rec): Path<String>) -> ApiResult<Json<Recording>> {
     Ok(Json(recording_for(&st, &auth, &rec, Role::Viewer).await?))
 }
 
 /// Jobs of a recording, newest first.
-#[utoipa::path(get, path = "/api/v1/recordings/{recording}/jobs", tag = "recordings",
-    responses((status = 200, body = Vec<Job>)))]
+#[utoipa::path(get, path = "/api/v1/recordings/{recording}/jobs", operation_id = "recordings_jobs", tag = "recordings",
+    params(("recording" = String, Path, description = "recording id")),
+    responses((status = 200, description = "the recording's jobs, newest first, a bare array paged by limit/offset", body = Vec<Job>)))]
 pub async fn jobs(State(st): State<AppState>, auth: Auth, Path(rec): Path<String>) -> ApiResult<Json<Vec<Job>>> {
     recording_for(&st, &auth, &rec, Role::Viewer).await?;
     Ok(Json(db::jobs::list_for_recording(&st.pool, &rec).await?))
@@ -421,8 +425,9 @@ pub async fn jobs(State(st): State<AppState>, auth: Auth, Path(rec): Path<String
 
 /// Re-analyses a recording with other options: a new job and, when it succeeds, a new result
 /// (earlier results are kept).
-#[utoipa::path(post, path = "/api/v1/recordings/{recording}/analyses", tag = "recordings", request_body = AnalysisOptions,
-    responses((status = 201, body = Job)))]
+#[utoipa::path(post, path = "/api/v1/recordings/{recording}/analyses", operation_id = "recordings_reanalyze", tag = "recordings", request_body = AnalysisOptions,
+    params(("recording" = String, Path, description = "recording id")),
+    responses((status = 201, description = "the new analysis job", body = Job)))]
 pub async fn reanalyze(
     State(st): State<AppState>,
     auth: Auth,
@@ -475,8 +480,9 @@ pub async fn reanalyze(
 
 /// Deletes a recording with its jobs and results (study admin; audited). The stored file is
 /// removed when no other study's recording uses the same bytes.
-#[utoipa::path(delete, path = "/api/v1/recordings/{recording}", tag = "recordings",
-    responses((status = 204), (status = 403, body = crate::error::Problem)))]
+#[utoipa::path(delete, path = "/api/v1/recordings/{recording}", operation_id = "recordings_delete", tag = "recordings",
+    params(("recording" = String, Path, description = "recording id")),
+    responses((status = 204, description = "deleted (audited)"), (status = 403, description = "the token's role does not allow this (problem+json)", body = crate::error::Problem)))]
 pub async fn delete(State(st): State<AppState>, auth: Auth, Path(rec): Path<String>) -> ApiResult<StatusCode> {
     let r = recording_for(&st, &auth, &rec, Role::Admin).await?;
     let heading_keys: Vec<String> = db::results::list_for_recording(&st.pool, &rec)

@@ -10,6 +10,7 @@ use axum::extract::State;
 use serde::Deserialize;
 
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct ResultQuery {
     /// A specific result id (default: the newest result of the recording).
     pub result: Option<String>,
@@ -26,8 +27,8 @@ async fn pick(st: &AppState, rec: &str, q: &ResultQuery) -> ApiResult<ResultRow>
 /// The `rotometer analyze --json` document of a recording (heading series included), plus a
 /// `provenance` object: result, job, recording, file hash, algorithm version, parameters and
 /// the calibration profile used (with its warning).
-#[utoipa::path(get, path = "/api/v1/recordings/{recording}/result", tag = "results", params(ResultQuery),
-    responses((status = 200, body = Object), (status = 404, body = crate::error::Problem)))]
+#[utoipa::path(get, path = "/api/v1/recordings/{recording}/result", operation_id = "results_get", tag = "results", params(("recording" = String, Path, description = "recording id"), ResultQuery),
+    responses((status = 200, description = "the analysis document with its provenance", body = Object), (status = 404, description = "not found, or not visible to this token (problem+json)", body = crate::error::Problem)))]
 pub async fn get(
     State(st): State<AppState>,
     auth: Auth,
@@ -65,16 +66,17 @@ pub async fn get(
 }
 
 /// Every result of a recording, newest first (provenance only).
-#[utoipa::path(get, path = "/api/v1/recordings/{recording}/results", tag = "results",
-    responses((status = 200, body = Vec<ResultRow>)))]
+#[utoipa::path(get, path = "/api/v1/recordings/{recording}/results", operation_id = "results_list", tag = "results",
+    params(("recording" = String, Path, description = "recording id")),
+    responses((status = 200, description = "the recording's results, newest first, a bare array paged by limit/offset", body = Vec<ResultRow>)))]
 pub async fn list(State(st): State<AppState>, auth: Auth, Path(rec): Path<String>) -> ApiResult<Json<Vec<ResultRow>>> {
     recording_for(&st, &auth, &rec, Role::Viewer).await?;
     Ok(Json(db::results::list_for_recording(&st.pool, &rec).await?))
 }
 
 /// The decimated heading series of a result: `{t0_s, rate_hz, deg: […]}` (positive = left).
-#[utoipa::path(get, path = "/api/v1/recordings/{recording}/heading", tag = "results", params(ResultQuery),
-    responses((status = 200, body = Object)))]
+#[utoipa::path(get, path = "/api/v1/recordings/{recording}/heading", operation_id = "results_heading", tag = "results", params(("recording" = String, Path, description = "recording id"), ResultQuery),
+    responses((status = 200, description = "the decimated heading series", body = Object)))]
 pub async fn heading(
     State(st): State<AppState>,
     auth: Auth,

@@ -18,8 +18,8 @@ pub struct StudyFields {
 }
 
 /// Creates a study (server admin). The creating token becomes its admin.
-#[utoipa::path(post, path = "/api/v1/studies", tag = "studies", request_body = StudyFields,
-    responses((status = 201, body = Study), (status = 403, body = crate::error::Problem)))]
+#[utoipa::path(post, path = "/api/v1/studies", operation_id = "studies_create", tag = "studies", request_body = StudyFields,
+    responses((status = 201, description = "the new study", body = Study), (status = 403, description = "the token's role does not allow this (problem+json)", body = crate::error::Problem)))]
 pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
@@ -45,8 +45,8 @@ pub async fn create(
 }
 
 /// Studies the token can see.
-#[utoipa::path(get, path = "/api/v1/studies", tag = "studies", params(PageQuery),
-    responses((status = 200, body = Paged<Study>)))]
+#[utoipa::path(get, path = "/api/v1/studies", operation_id = "studies_list", tag = "studies", params(PageQuery),
+    responses((status = 200, description = "one page of the studies visible to the token", body = Paged<Study>)))]
 pub async fn list(State(st): State<AppState>, auth: Auth, Query(q): Query<PageQuery>) -> ApiResult<Json<Paged<Study>>> {
     let page = q.page()?;
     let items = if auth.server_admin {
@@ -57,15 +57,17 @@ pub async fn list(State(st): State<AppState>, auth: Auth, Query(q): Query<PageQu
     Ok(Json(Paged::new(items, page)))
 }
 
-#[utoipa::path(get, path = "/api/v1/studies/{study}", tag = "studies",
-    responses((status = 200, body = Study), (status = 404, body = crate::error::Problem)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}", operation_id = "studies_get", tag = "studies",
+    params(("study" = String, Path, description = "study id")),
+    responses((status = 200, description = "the study", body = Study), (status = 404, description = "not found, or not visible to this token (problem+json)", body = crate::error::Problem)))]
 pub async fn get(State(st): State<AppState>, auth: Auth, Path(study): Path<String>) -> ApiResult<Json<Study>> {
     Ok(Json(study_for(&st, &auth, &study, Role::Viewer).await?))
 }
 
 /// Renames / re-describes a study (study admin).
-#[utoipa::path(patch, path = "/api/v1/studies/{study}", tag = "studies", request_body = StudyFields,
-    responses((status = 200, body = Study)))]
+#[utoipa::path(patch, path = "/api/v1/studies/{study}", operation_id = "studies_update", tag = "studies", request_body = StudyFields,
+    params(("study" = String, Path, description = "study id")),
+    responses((status = 200, description = "the updated study", body = Study)))]
 pub async fn update(
     State(st): State<AppState>,
     auth: Auth,
@@ -96,6 +98,7 @@ pub async fn update(
 
 /// `?after=&limit=` of the audit log.
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct AuditQuery {
     /// Entries after this sequence number (default 0).
     pub after: Option<i64>,
@@ -104,8 +107,8 @@ pub struct AuditQuery {
 }
 
 /// The study's audit log (study admin).
-#[utoipa::path(get, path = "/api/v1/studies/{study}/audit", tag = "studies", params(AuditQuery),
-    responses((status = 200, body = Vec<db::audit::AuditEntry>)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/audit", operation_id = "studies_audit", tag = "studies", params(("study" = String, Path, description = "study id"), AuditQuery),
+    responses((status = 200, description = "audit entries, oldest first", body = Vec<db::audit::AuditEntry>)))]
 pub async fn audit(
     State(st): State<AppState>,
     auth: Auth,

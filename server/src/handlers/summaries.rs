@@ -96,8 +96,9 @@ async fn participant_summaries(
 /// All of a participant's analysed recordings pooled: counts per level and direction, LI with
 /// a two-sided binomial p-value, counts per hour of walking, number of recordings and walking
 /// hours.
-#[utoipa::path(get, path = "/api/v1/studies/{study}/participants/{participant}/summary", tag = "summaries",
-    responses((status = 200, body = ParticipantSummaryView)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/participants/{participant}/summary", operation_id = "summaries_participant", tag = "summaries",
+    params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id")),
+    responses((status = 200, description = "the participant's laterality summary", body = ParticipantSummaryView)))]
 pub async fn participant(
     State(st): State<AppState>,
     auth: Auth,
@@ -132,8 +133,9 @@ pub struct CohortSummaryView {
     pub participant_summaries: Vec<ParticipantSummaryView>,
 }
 
-#[utoipa::path(get, path = "/api/v1/studies/{study}/cohorts/{cohort}/summary", tag = "summaries",
-    responses((status = 200, body = CohortSummaryView)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/cohorts/{cohort}/summary", operation_id = "summaries_cohort", tag = "summaries",
+    params(("study" = String, Path, description = "study id"), ("cohort" = String, Path, description = "cohort id")),
+    responses((status = 200, description = "the cohort's laterality summary", body = CohortSummaryView)))]
 pub async fn cohort(
     State(st): State<AppState>,
     auth: Auth,
@@ -155,6 +157,7 @@ pub async fn cohort(
 }
 
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct CompareQuery {
     /// Cohort A id.
     pub a: String,
@@ -175,8 +178,8 @@ pub struct ComparisonView {
 }
 
 /// Wilcoxon rank-sum (Mann–Whitney U) test of the LIs of cohort `a` against cohort `b`, per level.
-#[utoipa::path(get, path = "/api/v1/studies/{study}/compare", tag = "summaries", params(CompareQuery),
-    responses((status = 200, body = ComparisonView)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/compare", operation_id = "summaries_compare", tag = "summaries", params(("study" = String, Path, description = "study id"), CompareQuery),
+    responses((status = 200, description = "the comparison of the two cohorts", body = ComparisonView)))]
 pub async fn compare(
     State(st): State<AppState>,
     auth: Auth,

@@ -70,8 +70,8 @@ async fn created(st: &AppState, row: TokenRow, secret: String) -> ApiResult<Crea
     })
 }
 
-#[utoipa::path(post, path = "/api/v1/tokens", tag = "tokens", request_body = NewToken,
-    responses((status = 201, body = CreatedToken), (status = 403, body = crate::error::Problem)))]
+#[utoipa::path(post, path = "/api/v1/tokens", operation_id = "tokens_create", tag = "tokens", request_body = NewToken,
+    responses((status = 201, description = "the new token; `token` is its secret, shown this once", body = CreatedToken), (status = 403, description = "the token's role does not allow this (problem+json)", body = crate::error::Problem)))]
 pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
@@ -110,8 +110,9 @@ pub async fn create(
     Ok((StatusCode::CREATED, Json(created(&st, row, secret).await?)))
 }
 
-#[utoipa::path(post, path = "/api/v1/studies/{study}/tokens", tag = "tokens", request_body = NewStudyToken,
-    responses((status = 201, body = CreatedToken)))]
+#[utoipa::path(post, path = "/api/v1/studies/{study}/tokens", operation_id = "tokens_create_for_study", tag = "tokens", request_body = NewStudyToken,
+    params(("study" = String, Path, description = "study id")),
+    responses((status = 201, description = "the new token; `token` is its secret, shown this once", body = CreatedToken)))]
 pub async fn create_for_study(
     State(st): State<AppState>,
     auth: Auth,
@@ -142,8 +143,9 @@ pub async fn create_for_study(
     Ok((StatusCode::CREATED, Json(created(&st, row, secret).await?)))
 }
 
-#[utoipa::path(get, path = "/api/v1/studies/{study}/tokens", tag = "tokens",
-    responses((status = 200, body = Vec<TokenView>)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/tokens", operation_id = "tokens_list_for_study", tag = "tokens",
+    params(("study" = String, Path, description = "study id")),
+    responses((status = 200, description = "the study's tokens (no secrets), a bare array paged by limit/offset", body = Vec<TokenView>)))]
 pub async fn list_for_study(
     State(st): State<AppState>,
     auth: Auth,
@@ -160,8 +162,9 @@ pub async fn list_for_study(
 
 /// Revokes a token. Server admins may revoke any; a study admin may revoke tokens whose roles
 /// are all in studies they administer.
-#[utoipa::path(delete, path = "/api/v1/tokens/{token}", tag = "tokens",
-    responses((status = 204), (status = 404, body = crate::error::Problem)))]
+#[utoipa::path(delete, path = "/api/v1/tokens/{token}", operation_id = "tokens_revoke", tag = "tokens",
+    params(("token" = String, Path, description = "token id")),
+    responses((status = 204, description = "revoked"), (status = 404, description = "not found, or not visible to this token (problem+json)", body = crate::error::Problem)))]
 pub async fn revoke(State(st): State<AppState>, auth: Auth, Path(id): Path<String>) -> ApiResult<StatusCode> {
     let t = db::tokens::get(&st.pool, &id)
         .await?
@@ -198,7 +201,7 @@ pub struct Me {
     pub roles: Vec<RoleRow>,
 }
 
-#[utoipa::path(get, path = "/api/v1/me", tag = "tokens", responses((status = 200, body = Me)))]
+#[utoipa::path(get, path = "/api/v1/me", operation_id = "tokens_me", tag = "tokens", responses((status = 200, description = "the calling token and its roles", body = Me)))]
 pub async fn me(State(st): State<AppState>, auth: Auth) -> ApiResult<Json<Me>> {
     let roles = db::tokens::roles(&st.pool, &auth.token_id).await?;
     Ok(Json(Me {

@@ -103,9 +103,10 @@ fn path_problem(e: PathError) -> ApiError {
 /// Stores a reference path (study uploader). The body is the reference path JSON of
 /// docs/validation.md; a path the format refuses is 422 with the JSON path of the offending
 /// value (e.g. `elements[3].duration_s`).
-#[utoipa::path(post, path = "/api/v1/studies/{study}/reference-paths", tag = "validations",
+#[utoipa::path(post, path = "/api/v1/studies/{study}/reference-paths", operation_id = "validations_create_path", tag = "validations",
     request_body(content = Object, description = "a reference path JSON (docs/validation.md)", content_type = "application/json"),
-    responses((status = 201, body = ReferencePathView), (status = 422, body = crate::error::Problem)))]
+    params(("study" = String, Path, description = "study id")),
+    responses((status = 201, description = "the stored reference path", body = ReferencePathView), (status = 422, description = "input not usable; `issues` says where and why (problem+json)", body = crate::error::Problem)))]
 pub async fn create_path(
     State(st): State<AppState>,
     auth: Auth,
@@ -138,8 +139,8 @@ pub async fn create_path(
     Ok((StatusCode::CREATED, Json(path_view(row, false)?)))
 }
 
-#[utoipa::path(get, path = "/api/v1/studies/{study}/reference-paths", tag = "validations", params(PageQuery),
-    responses((status = 200, body = Paged<ReferencePathView>)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/reference-paths", operation_id = "validations_list_paths", tag = "validations", params(("study" = String, Path, description = "study id"), PageQuery),
+    responses((status = 200, description = "one page of the study's reference paths", body = Paged<ReferencePathView>)))]
 pub async fn list_paths(
     State(st): State<AppState>,
     auth: Auth,
@@ -157,8 +158,9 @@ pub async fn list_paths(
 }
 
 /// One reference path, with the stored JSON as `path`.
-#[utoipa::path(get, path = "/api/v1/studies/{study}/reference-paths/{reference_path}", tag = "validations",
-    responses((status = 200, body = ReferencePathView), (status = 404, body = crate::error::Problem)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/reference-paths/{reference_path}", operation_id = "validations_get_path", tag = "validations",
+    params(("study" = String, Path, description = "study id"), ("reference_path" = String, Path, description = "reference path id")),
+    responses((status = 200, description = "the reference path", body = ReferencePathView), (status = 404, description = "not found, or not visible to this token (problem+json)", body = crate::error::Problem)))]
 pub async fn get_path(
     State(st): State<AppState>,
     auth: Auth,
@@ -248,9 +250,10 @@ fn view(v: ValidationRow, job: &Job) -> ApiResult<ValidationView> {
 /// Starts a validation of recordings of this study against one of its reference paths (study
 /// uploader): 201 with the validation and its `validate` job. A recording or reference path
 /// the study does not have is 404, like every other id of another study.
-#[utoipa::path(post, path = "/api/v1/studies/{study}/validations", tag = "validations", request_body = ValidationRequest,
-    responses((status = 201, body = ValidationCreated), (status = 400, body = crate::error::Problem),
-        (status = 404, body = crate::error::Problem)))]
+#[utoipa::path(post, path = "/api/v1/studies/{study}/validations", operation_id = "validations_create", tag = "validations", request_body = ValidationRequest,
+    params(("study" = String, Path, description = "study id")),
+    responses((status = 201, description = "the new validation and its job", body = ValidationCreated), (status = 400, description = "bad request (problem+json)", body = crate::error::Problem),
+        (status = 404, description = "not found, or not visible to this token (problem+json)", body = crate::error::Problem)))]
 pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
@@ -353,8 +356,8 @@ pub async fn create(
 }
 
 /// Validations of a study, oldest first, with their reports.
-#[utoipa::path(get, path = "/api/v1/studies/{study}/validations", tag = "validations", params(PageQuery),
-    responses((status = 200, body = Paged<ValidationView>)))]
+#[utoipa::path(get, path = "/api/v1/studies/{study}/validations", operation_id = "validations_list", tag = "validations", params(("study" = String, Path, description = "study id"), PageQuery),
+    responses((status = 200, description = "one page of the study's validations", body = Paged<ValidationView>)))]
 pub async fn list(
     State(st): State<AppState>,
     auth: Auth,
@@ -375,8 +378,9 @@ pub async fn list(
 
 /// One validation (study viewer): `report` is the `rotometer validate --json` document once
 /// its job succeeded.
-#[utoipa::path(get, path = "/api/v1/validations/{validation}", tag = "validations",
-    responses((status = 200, body = ValidationView), (status = 404, body = crate::error::Problem)))]
+#[utoipa::path(get, path = "/api/v1/validations/{validation}", operation_id = "validations_get", tag = "validations",
+    params(("validation" = String, Path, description = "validation id")),
+    responses((status = 200, description = "the validation and, once computed, its report", body = ValidationView), (status = 404, description = "not found, or not visible to this token (problem+json)", body = crate::error::Problem)))]
 pub async fn get(State(st): State<AppState>, auth: Auth, Path(id): Path<String>) -> ApiResult<Json<ValidationView>> {
     let not_found = || ApiError::not_found(format_args!("validation '{id}'"));
     let v = db::validations::get_any(&st.pool, &id).await?.ok_or_else(not_found)?;

@@ -1,6 +1,7 @@
 //! The application: shared state, the router with its middleware, start-up and shutdown.
 
 use crate::config::ServerConfig;
+use crate::error::ApiError;
 use crate::handlers::{
     calibrations, cohorts, devices, exports, health, jobs, participants, recordings, results, studies, summaries,
     tokens, validations,
@@ -10,7 +11,8 @@ use crate::storage::{BlobStore, LocalStore};
 use anyhow::Context;
 use axum::Router;
 use axum::extract::DefaultBodyLimit;
-use axum::http::{HeaderName, Request, StatusCode};
+use axum::http::{HeaderName, Method, Request, StatusCode, Uri};
+use axum::response::IntoResponse;
 use axum::routing::{get, patch, post};
 use std::sync::Arc;
 use std::time::Duration;
@@ -180,10 +182,28 @@ pub fn router(state: AppState) -> Router {
         .layer(DefaultBodyLimit::max(cfg.max_json_bytes))
         .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, timeout));
 
-    let mut app = uploads.merge(api).fallback(api_not_found);
+    // Unknown paths and methods answer with problem documents too (axum's own answers have
+    // empty bodies). The 405 fallback applies to the routes registered above.
+    let mut app = uploads.merge(api).method_not_allowed_fallback(method_not_allowed);
     if cfg.web_dir.is_dir() {
-        app = app
-            .fallback_service(tower_http::services::ServeDir::new(&cfg.web_dir).append_index_html_on_directories(true));
+        let files = tower_http::services::ServeDir::new(&cfg.web_dir)
+            .append_index_html_on_directories(true)
+            .call_fallback_on_method_not_allowed(true)
+            .not_found_service(axum::handler::HandlerWithoutStateExt::into_service(not_found));
+        app = app.fallback(move |req: Request<axum::body::Body>| {
+            let files = files.clone();
+            async move {
+                if is_api_path(req.uri().path()) {
+                    return not_found(req.method().clone(), req.uri().clone()).await.into_response();
+                }
+                match tower::ServiceExt::oneshot(files, req).await {
+                    Ok(resp) => resp.into_response(),
+                    Err(never) => match never {},
+                }
+            }
+        });
+    } else {
+        app = app.fallback(not_found);
     }
     let request_id = HeaderName::from_static(REQUEST_ID_HEADER);
     app.with_state(state)
@@ -199,8 +219,19 @@ pub fn router(state: AppState) -> Router {
         .layer(SetRequestIdLayer::new(request_id, MakeRequestUuid))
 }
 
-async fn api_not_found(uri: axum::http::Uri) -> crate::error::ApiError {
-    crate::error::ApiError::NotFound(format!("no route for {}", uri.path()))
+/// Paths the dashboard's files never answer for.
+fn is_api_path(path: &str) -> bool {
+    path == "/api" || path.starts_with("/api/") || path == "/healthz"
+}
+
+/// 404 for a path no route (and no dashboard file) matches.
+async fn not_found(method: Method, uri: Uri) -> ApiError {
+    ApiError::NotFound(format!("no route for {method} {}", uri.path()))
+}
+
+/// 405 for a route that exists without this method.
+async fn method_not_allowed(method: Method, uri: Uri) -> ApiError {
+    ApiError::MethodNotAllowed(format!("{} does not support {method}", uri.path()))
 }
 
 /// Runs the server until SIGINT/SIGTERM: HTTP stops accepting, running jobs get the grace

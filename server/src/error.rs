@@ -21,6 +21,9 @@ pub enum ApiError {
     /// are indistinguishable on purpose, so ids of other studies cannot be probed).
     #[error("{0}")]
     NotFound(String),
+    /// The route exists but not with this method (the `Allow` header lists the methods it has).
+    #[error("{0}")]
+    MethodNotAllowed(String),
     /// The request is syntactically fine but violates a uniqueness or state rule.
     #[error("{0}")]
     Conflict(String),
@@ -60,6 +63,11 @@ impl ApiError {
             ApiError::Unauthorized(_) => (StatusCode::UNAUTHORIZED, "unauthorized", "Unauthorized"),
             ApiError::Forbidden(_) => (StatusCode::FORBIDDEN, "forbidden", "Forbidden"),
             ApiError::NotFound(_) => (StatusCode::NOT_FOUND, "not-found", "Not found"),
+            ApiError::MethodNotAllowed(_) => (
+                StatusCode::METHOD_NOT_ALLOWED,
+                "method-not-allowed",
+                "Method not allowed",
+            ),
             ApiError::Conflict(_) => (StatusCode::CONFLICT, "conflict", "Conflict"),
             ApiError::BadRequest(_) => (StatusCode::BAD_REQUEST, "bad-request", "Bad request"),
             ApiError::Unprocessable { .. } => (

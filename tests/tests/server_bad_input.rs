@@ -181,3 +181,70 @@ async fn bad_input_is_refused_cleanly() {
     c.put_bytes(&format!("{up}?device=de_nope"), good).await.problem(400);
     assert_eq!(recordings().await, 1);
 }
+
+/// Unknown routes (404) and methods a route does not have (405) are problem documents like
+/// every other error (were: axum's empty bodies), with or without the dashboard's files served.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn unknown_routes_and_methods_are_problems() {
+    let dir = tempfile::tempdir().unwrap();
+    let admin = create_admin_token(dir.path());
+    let web = dir.path().join("web");
+    std::fs::create_dir_all(&web).unwrap();
+    std::fs::write(web.join("index.html"), "<!doctype html><title>dashboard</title>").unwrap();
+    let web_env = web.to_str().unwrap().to_string();
+    for with_web in [false, true] {
+        let env: &[(&str, &str)] = if with_web {
+            &[("ROTOMETER_WEB_DIR", &web_env)]
+        } else {
+            &[]
+        };
+        let server = Server::start(dir.path(), env);
+        let c = server.client(&admin);
+        let study = c
+            .create("/api/v1/studies", json!({"name": format!("routes {with_web}")}))
+            .await;
+        let study = study["id"].as_str().unwrap();
+
+        let r = c.get("/api/v1/nonexistent-route").await;
+        let d = r.problem(404);
+        assert!(d.contains("/api/v1/nonexistent-route"), "{with_web}: {d}");
+        assert_eq!(r.json["type"], "/problems/not-found", "{}", r.text);
+        c.post("/api/v1/nonexistent-route", json!({})).await.problem(404);
+        c.get(&format!("/api/v1/studies/{study}/nonexistent"))
+            .await
+            .problem(404);
+        // Without a token too: nothing about the route depends on the caller.
+        c.with_token("").get("/api/v1/nonexistent-route").await.problem(404);
+
+        let r = c.send(c.http.delete(c.url(&format!("/api/v1/studies/{study}")))).await;
+        let d = r.problem(405);
+        assert!(d.contains("DELETE"), "{with_web}: {d}");
+        assert_eq!(r.json["type"], "/problems/method-not-allowed", "{}", r.text);
+        let resp = c
+            .http
+            .delete(c.url(&format!("/api/v1/studies/{study}")))
+            .bearer_auth(&admin)
+            .send()
+            .await
+            .unwrap();
+        let allow = resp
+            .headers()
+            .get("allow")
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or_default();
+        assert!(allow.contains("GET") && allow.contains("PATCH"), "Allow: {allow:?}");
+        c.send(c.http.put(c.url("/api/v1/studies"))).await.problem(405);
+        c.send(c.http.post(c.url("/healthz"))).await.problem(405);
+        // The route still answers its own methods.
+        assert_eq!(c.get(&format!("/api/v1/studies/{study}")).await.status, 200);
+
+        if with_web {
+            let r = c.get("/").await;
+            assert_eq!(r.status, 200, "{}", r.text);
+            assert!(r.text.contains("dashboard"), "{}", r.text);
+            c.get("/no-such-file.js").await.problem(404);
+        } else {
+            c.get("/").await.problem(404);
+        }
+    }
+}

@@ -187,7 +187,10 @@ impl<R: Read> CanonicalCsvReader<R> {
             let Some((s, e)) = self.next_line()? else {
                 return Err(self.header_error("empty file: no header line".into()));
             };
-            let text = String::from_utf8_lossy(&self.buf[s..e]).trim().to_string();
+            let raw = String::from_utf8_lossy(&self.buf[s..e]);
+            // A byte-order mark (Excel's "CSV UTF-8" puts one before the first line) is not part
+            // of the text; format detection skips it too.
+            let text = raw.trim().trim_start_matches('\u{feff}').trim().to_string();
             self.line += 1;
             if text.is_empty() {
                 continue;
@@ -205,7 +208,8 @@ impl<R: Read> CanonicalCsvReader<R> {
                 }
                 continue;
             }
-            let cols: Vec<&str> = text.split(',').map(str::trim).collect();
+            // Names may be quoted (`"t_s","acc_x_g",…`, as spreadsheets write them).
+            let cols: Vec<&str> = text.split(',').map(|c| unquote(c.trim())).collect();
             return self.check_header(&cols);
         }
     }
@@ -288,7 +292,8 @@ impl<R: Read> CanonicalCsvReader<R> {
                 None => bytes.len(),
             };
             if field >= n {
-                field += 1;
+                // Too many fields: say how many the line has (the fields from here on).
+                field += 1 + memchr::memchr_iter(b',', &bytes[start..]).count();
                 break;
             }
             let raw = &bytes[start..end];
@@ -401,6 +406,11 @@ enum Next {
     /// A blank line, or one with problems (recorded in the issue list).
     Nothing,
     End,
+}
+
+/// A column name without one pair of surrounding double quotes.
+fn unquote(c: &str) -> &str {
+    c.strip_prefix('"').and_then(|c| c.strip_suffix('"')).unwrap_or(c)
 }
 
 #[inline]
@@ -536,6 +546,38 @@ mod tests {
             read("t_s,acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps\n0,0,0,1,0,0,0\n1,0,0,1,0,0,0").unwrap();
         assert_eq!(s7.len(), 2);
         assert_eq!(s7[0].mag_ut, None);
+    }
+
+    /// Found in review: detection skipped a byte-order mark and quotes around the column names
+    /// and chose this reader, which then refused the header ("unknown column '\u{feff}t_s'").
+    #[test]
+    fn a_byte_order_mark_and_quoted_names_are_a_header_like_any_other() {
+        let plain = read(&format!("{HEADER10}0,0,0,1,0,0,0,1,1,1\n")).unwrap();
+        let bom = read(&format!("\u{feff}{HEADER10}0,0,0,1,0,0,0,1,1,1\n")).unwrap();
+        let quoted_header: String = HEADER10
+            .trim_end()
+            .split(',')
+            .map(|c| format!("\"{c}\""))
+            .collect::<Vec<_>>()
+            .join(",");
+        let quoted = read(&format!("{quoted_header}\r\n0,0,0,1,0,0,0,1,1,1\n")).unwrap();
+        assert_eq!(bom, plain);
+        assert_eq!(quoted, plain);
+        // A half-quoted name is still wrong.
+        let e = read("\"t_s,acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps\n").unwrap_err();
+        assert!(e.to_string().contains("unknown column '\"t_s'"), "{e}");
+    }
+
+    /// Found in review: a line with too many fields was reported as having one more than
+    /// expected, whatever it had.
+    #[test]
+    fn a_long_line_is_reported_with_its_real_field_count() {
+        let h7 = "t_s,acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps\n";
+        for (extra, want) in [(1, 8), (2, 9), (5, 12)] {
+            let line = format!("0{}", ",0".repeat(6 + extra));
+            let e = read(&format!("{h7}0,0,0,1,0,0,0\n{line}\n")).unwrap_err().to_string();
+            assert!(e.contains(&format!("{want} fields, expected 7")), "{e}");
+        }
     }
 
     #[test]

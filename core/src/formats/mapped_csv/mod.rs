@@ -277,19 +277,31 @@ impl<R: Read> MappedCsvReader<R> {
         };
 
         if let Some((line, units)) = &units {
-            let declared: Vec<([usize; 3], &'static str)> = [
-                Some((cols.acc, mapping.acc.unit.label())),
-                mapping.gyr.as_ref().zip(cols.gyr).map(|(g, c)| (c, g.unit.label())),
-                mapping.mag.as_ref().zip(cols.mag).map(|(m, c)| (c, m.unit.label())),
+            // (columns, declared unit, how the units row's text is read for that sensor)
+            type Normalise = fn(&str) -> Option<&'static str>;
+            let plain: Normalise = units::normalise_unit_text;
+            let magnetic: Normalise = units::normalise_mag_unit_text;
+            let declared: Vec<([usize; 3], &'static str, Normalise)> = [
+                Some((cols.acc, mapping.acc.unit.label(), plain)),
+                mapping
+                    .gyr
+                    .as_ref()
+                    .zip(cols.gyr)
+                    .map(|(g, c)| (c, g.unit.label(), plain)),
+                mapping
+                    .mag
+                    .as_ref()
+                    .zip(cols.mag)
+                    .map(|(m, c)| (c, m.unit.label(), magnetic)),
             ]
             .into_iter()
             .flatten()
             .collect();
             let mut issues = IssueList::default();
-            for (idx, label) in declared {
+            for (idx, label, normalise) in declared {
                 for i in idx {
                     let text = units.get(i).map(String::as_str).unwrap_or("");
-                    match units::normalise_unit_text(text) {
+                    match normalise(text) {
                         Some(u) if u == label => {}
                         Some(u) => issues.push(Issue {
                             at: Location {

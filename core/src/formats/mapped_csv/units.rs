@@ -86,14 +86,7 @@ impl MagUnit {
 /// A unit as a file's units row writes it, reduced to one spelling per unit; `None` when the
 /// text is no unit this reader knows (e.g. Shimmer's `local_flux`, or `no_units`).
 pub fn normalise_unit_text(text: &str) -> Option<&'static str> {
-    let mut t = text.trim();
-    // Enclosing brackets, as in "[g]" or "(deg/s)".
-    for (open, close) in [('[', ']'), ('(', ')')] {
-        if let Some(inner) = t.strip_prefix(open).and_then(|x| x.strip_suffix(close)) {
-            t = inner;
-        }
-    }
-    let t: String = t.chars().filter(|c| !c.is_whitespace()).collect::<String>();
+    let t = bare(text);
     // Case matters for exactly one pair: mG (milligauss) and mg (milli-g, not supported).
     if t == "mG" {
         return Some("mG");
@@ -112,6 +105,26 @@ pub fn normalise_unit_text(text: &str) -> Option<&'static str> {
         "gauss" | "ga" => "gauss",
         _ => return None,
     })
+}
+
+/// [`normalise_unit_text`] for a magnetometer column, where `G` is the gauss (as in "G", "[G]")
+/// and not the acceleration of gravity, which no magnetometer reports.
+pub fn normalise_mag_unit_text(text: &str) -> Option<&'static str> {
+    if bare(text) == "G" {
+        return Some("gauss");
+    }
+    normalise_unit_text(text)
+}
+
+/// The unit text without enclosing brackets (as in "[g]" or "(deg/s)") and without blanks.
+fn bare(text: &str) -> String {
+    let mut t = text.trim();
+    for (open, close) in [('[', ']'), ('(', ')')] {
+        if let Some(inner) = t.strip_prefix(open).and_then(|x| x.strip_suffix(close)) {
+            t = inner;
+        }
+    }
+    t.chars().filter(|c| !c.is_whitespace()).collect()
 }
 
 #[cfg(test)]
@@ -133,6 +146,18 @@ mod tests {
         assert_eq!(normalise_unit_text("mG"), Some("mG"));
         assert_eq!(normalise_unit_text("mg"), Some("mg"));
         assert_eq!(normalise_unit_text("local_flux"), None);
+        // "G" is g for an accelerometer and gauss for a magnetometer (found in review: a
+        // magnetometer's "G" was read as g and the file refused).
+        assert_eq!(normalise_unit_text("G"), Some("g"));
+        assert_eq!(normalise_mag_unit_text("G"), Some("gauss"));
+        assert_eq!(normalise_mag_unit_text(" [G] "), Some("gauss"));
+        assert_eq!(normalise_mag_unit_text("mG"), Some("mG"));
+        assert_eq!(normalise_mag_unit_text("uT"), Some("uT"));
+        assert_eq!(
+            normalise_mag_unit_text("g"),
+            Some("g"),
+            "lower-case g stays g: a mismatch"
+        );
         let u: AccUnit = serde_json::from_str("\"m/s2\"").unwrap();
         assert_eq!(u, AccUnit::MetrePerSecond2);
     }

@@ -252,8 +252,13 @@ pub struct DetectionParams {
     /// Largest gyroscope spread (norm of the per-axis standard deviations) still static, °/s.
     /// Default 1.0 °/s: MEMS noise is ~0.05–0.2 °/s, a hand holding the cube ≳ 2 °/s.
     pub static_gyro_std_dps: f64,
-    /// Largest mean rate (norm) still static, °/s: above any plausible zero-rate offset.
-    /// Default 6 °/s (the paper's worst bias is 2.4 °/s).
+    /// Largest mean rate (norm) still static, °/s, counted from the session's zero-rate
+    /// offset (the per-axis median mean rate of the windows that pass the spread tests), not
+    /// from zero: it keeps out a slow, smooth rotation about the vertical (which the
+    /// accelerometer cannot see), and a gyroscope whose offset is itself several °/s — within
+    /// common MEMS specifications of ±5–10 °/s; the paper's worst was 2.4 °/s — still finds
+    /// its static faces (found in review: an offset of 3.5 °/s per axis, norm 6.1, found none).
+    /// Default 6 °/s.
     pub static_gyro_max_dps: f64,
     /// Largest accelerometer spread (norm of per-axis standard deviations) still static, g.
     /// Default 0.015 g.
@@ -438,17 +443,31 @@ fn detect_static(samples: &[Sample], p: &DetectionParams) -> Vec<Block> {
     }
     let half = (p.window_s / 2.0 / median_dt(samples)).round().max(1.0) as usize;
     let prefix = Prefix::new(samples);
-    let mut is_static = vec![false; n];
-    for (k, flag) in is_static.iter_mut().enumerate() {
+    // Pass 1: windows quiet by their spread alone, with their mean rates.
+    let mut window_mean: Vec<Option<Vec3>> = Vec::with_capacity(n);
+    for k in 0..n {
         let a = k.saturating_sub(half);
         let b = (k + half).min(n - 1);
         let (g_mean, g_std) = prefix.gyr(a, b);
         let (a_mean, a_std) = prefix.acc(a, b);
-        *flag = g_std < p.static_gyro_std_dps
-            && norm(g_mean) < p.static_gyro_max_dps
+        let quiet = g_std < p.static_gyro_std_dps
             && a_std < p.static_acc_std_g
             && (norm(a_mean) - 1.0).abs() < p.static_acc_norm_tol_g;
+        window_mean.push(quiet.then_some(g_mean));
     }
+    // The session's zero-rate offset: per axis, the median mean rate of the quiet windows
+    // (most of a session lies still on its faces).
+    let quiet: Vec<Vec3> = window_mean.iter().flatten().copied().collect();
+    let offset: Vec3 = std::array::from_fn(|i| {
+        let mut v: Vec<f64> = quiet.iter().map(|m| m[i]).collect();
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(0.0)
+    });
+    // Pass 2: static = quiet, turning no faster than the limit about the offset.
+    let is_static: Vec<bool> = window_mean
+        .iter()
+        .map(|m| m.is_some_and(|m| norm(sub(m, offset)) < p.static_gyro_max_dps))
+        .collect();
     let mut out = Vec::new();
     let mut k = 0;
     while k < n {

@@ -49,6 +49,24 @@ fn good_sessions_recover_the_true_parameters() {
     }
 }
 
+/// A gyroscope whose zero-rate offset is several °/s per axis (within common MEMS specs) still
+/// finds its static faces and is calibrated: the rest test counts the mean rate from the
+/// session's offset (found in review: [3.5, −3.5, 3.5] °/s, norm 6.1, found no static block).
+#[test]
+fn a_large_gyroscope_offset_still_finds_the_faces() {
+    for b in [[3.5, -3.5, 3.5], [8.0, -6.0, 5.0]] {
+        let mut cfg = SessionConfig::default();
+        cfg.errors.gyr_b_dps = b;
+        let sim = simulate_session(&cfg);
+        let cal = calibrate(&sim.samples, &sim.meta, None, &CalibrationOptions::default()).unwrap();
+        assert!(cal.report.verdict.passed, "offset {b:?}:\n{}", cal.report.summary());
+        for i in 0..3 {
+            let gb = cal.profile.gyroscope.b[i] - sim.truth.gyroscope.b[i];
+            assert!(gb.abs() < 0.02, "offset {b:?} axis {i}: {gb} °/s");
+        }
+    }
+}
+
 #[test]
 fn a_missing_face_fails_with_missing_face() {
     let mut steps = protocol(10.0);

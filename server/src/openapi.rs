@@ -139,10 +139,22 @@ mod tests {
             assert_eq!(p["in"], "query", "{name}: {p}");
             assert_ne!(p["required"], serde_json::Value::Bool(true), "{name}: {p}");
         }
-        let studies = &doc["paths"]["/api/v1/studies"]["get"]["parameters"];
-        for name in ["limit", "offset"] {
-            let p = studies.as_array().unwrap().iter().find(|p| p["name"] == name).unwrap();
-            assert_eq!(p["in"], "query", "{name}: {p}");
+        // Every list pages, the three bare-array lists included (issue 6).
+        for path in [
+            "/api/v1/studies",
+            "/api/v1/studies/{study}/tokens",
+            "/api/v1/recordings/{recording}/results",
+            "/api/v1/recordings/{recording}/jobs",
+        ] {
+            let params = doc["paths"][path]["get"]["parameters"].as_array().unwrap();
+            for name in ["limit", "offset"] {
+                let p = params
+                    .iter()
+                    .find(|p| p["name"] == name)
+                    .unwrap_or_else(|| panic!("{path} has no parameter {name}"));
+                assert_eq!(p["in"], "query", "{path} {name}: {p}");
+                assert_ne!(p["required"], serde_json::Value::Bool(true), "{path} {name}: {p}");
+            }
         }
     }
 }

@@ -104,6 +104,20 @@ pub async fn list_for_recording(ex: impl SqliteExecutor<'_>, recording_id: &str)
         .await
 }
 
+/// One page of a recording's jobs, newest first.
+pub async fn page_for_recording(
+    ex: impl SqliteExecutor<'_>,
+    recording_id: &str,
+    page: super::Page,
+) -> sqlx::Result<Vec<Job>> {
+    sqlx::query_as("SELECT * FROM jobs WHERE recording_id = ? ORDER BY created_at DESC, id LIMIT ? OFFSET ?")
+        .bind(recording_id)
+        .bind(page.limit)
+        .bind(page.offset)
+        .fetch_all(ex)
+        .await
+}
+
 /// Jobs of a study, newest first, optionally in one state.
 pub async fn list_for_study(
     ex: impl SqliteExecutor<'_>,

@@ -139,6 +139,20 @@ pub async fn list_for_recording(ex: impl SqliteExecutor<'_>, recording_id: &str)
         .await
 }
 
+/// One page of a recording's results, newest first.
+pub async fn page_for_recording(
+    ex: impl SqliteExecutor<'_>,
+    recording_id: &str,
+    page: super::Page,
+) -> sqlx::Result<Vec<ResultRow>> {
+    sqlx::query_as("SELECT * FROM results WHERE recording_id = ? ORDER BY created_at DESC, id DESC LIMIT ? OFFSET ?")
+        .bind(recording_id)
+        .bind(page.limit)
+        .bind(page.offset)
+        .fetch_all(ex)
+        .await
+}
+
 /// How many results exist for a recording (crash-safety tests check "exactly one").
 pub async fn count_for_recording(ex: impl SqliteExecutor<'_>, recording_id: &str) -> sqlx::Result<i64> {
     sqlx::query_scalar("SELECT COUNT(*) FROM results WHERE recording_id = ?")

@@ -80,13 +80,19 @@ pub async fn roles(ex: impl SqliteExecutor<'_>, token_id: &str) -> sqlx::Result<
         .await
 }
 
-/// Tokens with a role in a study.
-pub async fn list_for_study(ex: impl SqliteExecutor<'_>, study_id: &str) -> sqlx::Result<Vec<TokenRow>> {
+/// One page of the tokens with a role in a study, oldest first.
+pub async fn list_for_study(
+    ex: impl SqliteExecutor<'_>,
+    study_id: &str,
+    page: super::Page,
+) -> sqlx::Result<Vec<TokenRow>> {
     sqlx::query_as(
         "SELECT t.* FROM tokens t JOIN token_roles r ON r.token_id = t.id WHERE r.study_id = ? \
-         ORDER BY t.created_at, t.id",
+         ORDER BY t.created_at, t.id LIMIT ? OFFSET ?",
     )
     .bind(study_id)
+    .bind(page.limit)
+    .bind(page.offset)
     .fetch_all(ex)
     .await
 }

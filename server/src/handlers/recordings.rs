@@ -1,6 +1,6 @@
 //! Recording uploads (streamed), listing, re-analysis and the audited delete.
 
-use super::{Paged, study_for};
+use super::{PageQuery, Paged, study_for};
 use crate::analysis;
 use crate::app::AppState;
 use crate::auth::{Auth, Role};
@@ -414,13 +414,20 @@ pub async fn get(State(st): State<AppState>, auth: Auth, Path(rec): Path<String>
     Ok(Json(recording_for(&st, &auth, &rec, Role::Viewer).await?))
 }
 
-/// Jobs of a recording, newest first.
+/// Jobs of a recording, newest first: a bare JSON array (not `{items, …}`), one page of
+/// `limit`/`offset` as for every list.
 #[utoipa::path(get, path = "/api/v1/recordings/{recording}/jobs", operation_id = "recordings_jobs", tag = "recordings",
-    params(("recording" = String, Path, description = "recording id")),
+    params(("recording" = String, Path, description = "recording id"), PageQuery),
     responses((status = 200, description = "the recording's jobs, newest first, a bare array paged by limit/offset", body = Vec<Job>)))]
-pub async fn jobs(State(st): State<AppState>, auth: Auth, Path(rec): Path<String>) -> ApiResult<Json<Vec<Job>>> {
+pub async fn jobs(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(rec): Path<String>,
+    Query(q): Query<PageQuery>,
+) -> ApiResult<Json<Vec<Job>>> {
     recording_for(&st, &auth, &rec, Role::Viewer).await?;
-    Ok(Json(db::jobs::list_for_recording(&st.pool, &rec).await?))
+    let page = q.page()?;
+    Ok(Json(db::jobs::page_for_recording(&st.pool, &rec, page).await?))
 }
 
 /// Re-analyses a recording with other options: a new job and, when it succeeds, a new result

@@ -1,5 +1,6 @@
 //! `/api/v1/recordings/{rec}/result(s)` and the heading series.
 
+use super::PageQuery;
 use super::recordings::recording_for;
 use crate::app::AppState;
 use crate::auth::{Auth, Role};
@@ -65,13 +66,20 @@ pub async fn get(
     Ok(Json(doc))
 }
 
-/// Every result of a recording, newest first (provenance only).
+/// Every result of a recording, newest first (provenance only): a bare JSON array (not
+/// `{items, …}`), one page of `limit`/`offset` as for every list.
 #[utoipa::path(get, path = "/api/v1/recordings/{recording}/results", operation_id = "results_list", tag = "results",
-    params(("recording" = String, Path, description = "recording id")),
+    params(("recording" = String, Path, description = "recording id"), PageQuery),
     responses((status = 200, description = "the recording's results, newest first, a bare array paged by limit/offset", body = Vec<ResultRow>)))]
-pub async fn list(State(st): State<AppState>, auth: Auth, Path(rec): Path<String>) -> ApiResult<Json<Vec<ResultRow>>> {
+pub async fn list(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path(rec): Path<String>,
+    Query(q): Query<PageQuery>,
+) -> ApiResult<Json<Vec<ResultRow>>> {
     recording_for(&st, &auth, &rec, Role::Viewer).await?;
-    Ok(Json(db::results::list_for_recording(&st.pool, &rec).await?))
+    let page = q.page()?;
+    Ok(Json(db::results::page_for_recording(&st.pool, &rec, page).await?))
 }
 
 /// The decimated heading series of a result: `{t0_s, rate_hz, deg: […]}` (positive = left).

@@ -1,7 +1,7 @@
 //! Tokens: `/api/v1/tokens` (server admin), `/api/v1/studies/{study}/tokens` (study admin),
 //! `/api/v1/me`. A new token's secret is in the creation response only.
 
-use super::study_for;
+use super::{PageQuery, study_for};
 use crate::app::AppState;
 use crate::auth::{self, Auth, Role};
 use crate::db::{
@@ -9,7 +9,7 @@ use crate::db::{
     tokens::{RoleRow, TokenRow},
 };
 use crate::error::{ApiError, ApiResult};
-use crate::extract::{Json, Path};
+use crate::extract::{Json, Path, Query};
 use axum::extract::State;
 use axum::http::StatusCode;
 use serde::{Deserialize, Serialize};
@@ -143,17 +143,21 @@ pub async fn create_for_study(
     Ok((StatusCode::CREATED, Json(created(&st, row, secret).await?)))
 }
 
+/// The study's tokens (no secrets), oldest first: a bare JSON array (not `{items, …}`), one page
+/// of `limit`/`offset` as for every list.
 #[utoipa::path(get, path = "/api/v1/studies/{study}/tokens", operation_id = "tokens_list_for_study", tag = "tokens",
-    params(("study" = String, Path, description = "study id")),
+    params(("study" = String, Path, description = "study id"), PageQuery),
     responses((status = 200, description = "the study's tokens (no secrets), a bare array paged by limit/offset", body = Vec<TokenView>)))]
 pub async fn list_for_study(
     State(st): State<AppState>,
     auth: Auth,
     Path(study): Path<String>,
+    Query(q): Query<PageQuery>,
 ) -> ApiResult<Json<Vec<TokenView>>> {
     study_for(&st, &auth, &study, Role::Admin).await?;
+    let page = q.page()?;
     let mut out = Vec::new();
-    for t in db::tokens::list_for_study(&st.pool, &study).await? {
+    for t in db::tokens::list_for_study(&st.pool, &study, page).await? {
         let roles = db::tokens::roles(&st.pool, &t.id).await?;
         out.push(TokenView { token: t, roles });
     }

@@ -106,6 +106,48 @@ fn flipped_byte_skips_the_sector_and_keeps_the_gap() {
     assert!((w.t_s.unwrap() - samples[k - 1].t_s - PERIOD_S).abs() < 0.002);
 }
 
+/// A `sampleRate` byte damaged to 0 made the sector an "old-format" one, which has no checksum:
+/// it was decoded with its `timestampOffset` as a frequency (65 500 Hz), its 40 samples
+/// squeezed into 0.6 ms and the next sector stretched (found in review). It is a damaged sector
+/// like any other: skipped, a gap, the rest intact — whether its frequency field is then
+/// impossible (above 3200 Hz) or plausible (100 Hz, caught as old format among new).
+#[test]
+fn a_zeroed_rate_byte_is_a_damaged_sector_not_an_old_format_one() {
+    let full = read(ha001()).unwrap().0;
+    for (bad, offset_field) in [(10usize, None), (200, None), (10, Some(100u16)), (200, Some(50))] {
+        let mut bytes = ha001();
+        let at = sector_at(bad).start;
+        bytes[at + 24] = 0;
+        if let Some(v) = offset_field {
+            bytes[at + 26..at + 28].copy_from_slice(&v.to_le_bytes());
+        }
+        let (samples, warnings) = read(bytes).unwrap();
+        let case = format!("sector {bad}, frequency field {offset_field:?}");
+        assert_eq!(samples.len(), full.len() - AX6_PER_SECTOR, "{case}");
+        let w = warnings
+            .iter()
+            .find(|w| w.kind == "corrupt_sector")
+            .expect("corrupt sector warning");
+        assert!(w.message.contains("pre-2012 format"), "{case}: {}", w.message);
+        assert!(w.message.contains("1 sector skipped"), "{case}: {}", w.message);
+        assert!(
+            !warnings.iter().any(|w| w.kind == "format_change"),
+            "{case}: {warnings:?}"
+        );
+        // Every other sample as in the intact file (times to rounding: after a gap the next
+        // sector's times are counted from its own start).
+        let kept = full[..bad * AX6_PER_SECTOR]
+            .iter()
+            .chain(&full[(bad + 1) * AX6_PER_SECTOR..]);
+        for (i, (got, want)) in samples.iter().zip(kept).enumerate() {
+            assert!(
+                got.acc_g == want.acc_g && got.gyr_dps == want.gyr_dps && (got.t_s - want.t_s).abs() < 1e-9,
+                "{case}: sample {i}: {got:?} vs {want:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn a_run_of_corrupt_sectors_is_one_warning() {
     let mut bytes = ha001();

@@ -246,6 +246,11 @@ impl Decoder {
             }
         }
         let info = match sector::parse(s) {
+            // An old-format sector after current-format ones is a damaged `sampleRate` byte.
+            Ok(info) if info.old_format && self.config.is_some_and(|(_, rate_code, _)| rate_code != 0) => {
+                self.reject(index, SectorError::FormatMix.to_string(), false);
+                return 0;
+            }
             Ok(info) => info,
             Err(e) => {
                 let reason = e.to_string();

@@ -88,6 +88,12 @@ pub enum SectorError {
     },
     /// `sampleRate` code gives no usable frequency (old-format sector with rate 0 Hz).
     Rate(u8),
+    /// An old-format sector (`sampleRate` 0) whose frequency field is above any CWA rate.
+    OldFormatRate(u16),
+    /// An old-format sector (`sampleRate` 0) among current-format sectors: a damaged
+    /// `sampleRate` byte, since no logger mixes the two (and old-format sectors carry no checksum
+    /// this reader could check).
+    FormatMix,
     /// `timestamp` is not a valid date-time.
     Timestamp(u32),
 }
@@ -114,6 +120,16 @@ impl fmt::Display for SectorError {
                  a sector holds {SAMPLES_LEN}"
             ),
             SectorError::Rate(c) => write!(f, "sampleRate code 0x{c:02x} gives no sampling frequency"),
+            SectorError::OldFormatRate(hz) => write!(
+                f,
+                "sampleRate 0 (pre-2012 format) with a frequency field of {hz} Hz, above the highest CWA rate \
+                 ({MAX_RATE_HZ} Hz)"
+            ),
+            SectorError::FormatMix => write!(
+                f,
+                "sampleRate 0 (pre-2012 format) among current-format sectors: a damaged header (old-format \
+                 sectors have no checksum to tell)"
+            ),
             SectorError::Timestamp(t) => write!(f, "timestamp 0x{t:08x} is not a valid date-time"),
         }
     }
@@ -176,6 +192,9 @@ fn u32_at(b: &[u8], at: usize) -> u32 {
     u32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]])
 }
 
+/// The highest sampling rate of any CWA logger (rate code 0x0f), Hz.
+pub const MAX_RATE_HZ: f64 = 3200.0;
+
 /// 16-bit word-wise sum of the whole sector (zero for an intact sector).
 #[inline]
 pub fn word_sum(s: &[u8; SECTOR_LEN]) -> u16 {
@@ -224,7 +243,11 @@ pub fn parse(s: &[u8; SECTOR_LEN]) -> Result<SectorInfo, SectorError> {
     let timestamp_offset = u16_at(s, 26) as i16;
     let freq_hz = if old_format {
         // Pre-2012 sectors stored the frequency in timestampOffset.
-        f64::from(timestamp_offset as u16)
+        let hz = timestamp_offset as u16;
+        if f64::from(hz) > MAX_RATE_HZ {
+            return Err(SectorError::OldFormatRate(hz));
+        }
+        f64::from(hz)
     } else {
         super::header::rate_code_hz(rate_code)
     };

@@ -134,7 +134,7 @@ pub fn router(state: AppState) -> Router {
         )
         .route(
             "/api/v1/studies/{study}/devices/{device}",
-            get(devices::get).merge(patch(devices::update)),
+            get(devices::get).merge(patch(devices::update)).delete(devices::delete),
         )
         .route("/api/v1/studies/{study}/recordings", get(recordings::list))
         .route("/api/v1/studies/{study}/jobs", get(jobs::list))

@@ -17,7 +17,7 @@ use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
         studies::create, studies::list, studies::get, studies::update, studies::audit,
         cohorts::create, cohorts::list, cohorts::get, cohorts::update, cohorts::delete,
         participants::create, participants::list, participants::get, participants::update, participants::delete,
-        devices::create, devices::list, devices::get, devices::update,
+        devices::create, devices::list, devices::get, devices::update, devices::delete,
         calibrations::create, calibrations::list, calibrations::get,
         recordings::upload_raw, recordings::upload_multipart, recordings::list, recordings::get,
         recordings::jobs, recordings::reanalyze, recordings::delete,

@@ -33,6 +33,7 @@ const ROUTES: &[(&str, &str, &str)] = &[
     ("POST", "/api/v1/studies/{study}/devices", "uploader"),
     ("GET", "/api/v1/studies/{study}/devices/{device}", "viewer"),
     ("PATCH", "/api/v1/studies/{study}/devices/{device}", "uploader"),
+    ("DELETE", "/api/v1/studies/{study}/devices/{device}", "admin"),
     ("GET", "/api/v1/studies/{study}/recordings", "viewer"),
     ("GET", "/api/v1/studies/{study}/jobs", "viewer"),
     (

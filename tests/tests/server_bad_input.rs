@@ -248,3 +248,56 @@ async fn unknown_routes_and_methods_are_problems() {
         }
     }
 }
+
+/// A device can be deleted only while nothing refers to it (one registered by mistake): one
+/// with recordings is 409 and stays, with its calibration history; deleting is a study admin's.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_device_in_use_cannot_be_deleted() {
+    let dir = tempfile::tempdir().unwrap();
+    let admin = create_admin_token(dir.path());
+    let server = Server::start(dir.path(), &[]);
+    let c = server.client(&admin);
+    let fx = Fixture::create(&c, "devices").await;
+    let up = c
+        .put_bytes(
+            &format!("{}?device={}", fx.upload_path(&fx.participant_a), fx.device),
+            canonical_csv(2.0, 50.0, 0.0, 9),
+        )
+        .await;
+    assert_eq!(up.status, 201, "{}", up.text);
+    let used = format!("/api/v1/studies/{}/devices/{}", fx.study, fx.device);
+    let r = c.delete(&used).await;
+    r.problem(409);
+    assert!(r.json["detail"].as_str().unwrap().contains("1 recording"), "{}", r.text);
+    assert_eq!(c.get(&used).await.status, 200, "still there");
+
+    let spare = c
+        .create(
+            &format!("/api/v1/studies/{}/devices", fx.study),
+            json!({"serial": "TYPO-1"}),
+        )
+        .await;
+    let spare = format!("/api/v1/studies/{}/devices/{}", fx.study, spare["id"].as_str().unwrap());
+    let token = c
+        .create(
+            &format!("/api/v1/studies/{}/tokens", fx.study),
+            json!({"role": "uploader"}),
+        )
+        .await;
+    let uploader = c.with_token(token["token"].as_str().unwrap());
+    uploader.delete(&spare).await.problem(403);
+    assert_eq!(c.delete(&spare).await.status, 204);
+    c.get(&spare).await.problem(404);
+    c.delete(&spare).await.problem(404);
+    let audit = c.get(&format!("/api/v1/studies/{}/audit", fx.study)).await;
+    assert!(
+        audit
+            .json
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|e| e["action"] == "device.delete"),
+        "{}",
+        audit.text
+    );
+}

@@ -88,3 +88,26 @@ pub async fn update(
     .fetch_optional(ex)
     .await
 }
+
+/// What still refers to a device: (recordings, calibration profiles, jobs of any state).
+pub async fn references(ex: impl SqliteExecutor<'_>, id: &str) -> sqlx::Result<(i64, i64, i64)> {
+    sqlx::query_as(
+        "SELECT (SELECT COUNT(*) FROM recordings WHERE device_id = ?1), \
+         (SELECT COUNT(*) FROM calibration_profiles WHERE device_id = ?1), \
+         (SELECT COUNT(*) FROM jobs WHERE device_id = ?1)",
+    )
+    .bind(id)
+    .fetch_one(ex)
+    .await
+}
+
+/// Deletes a device of the study. The caller checks [`references`] first, in the same
+/// transaction: the schema would cascade into calibration profiles, which are history.
+pub async fn delete(ex: impl SqliteExecutor<'_>, study_id: &str, id: &str) -> sqlx::Result<bool> {
+    let r = sqlx::query("DELETE FROM devices WHERE id = ? AND study_id = ?")
+        .bind(id)
+        .bind(study_id)
+        .execute(ex)
+        .await?;
+    Ok(r.rows_affected() > 0)
+}

@@ -115,6 +115,36 @@ pub async fn update(
     Ok(Json(row))
 }
 
+/// Deletes a device nothing refers to — one registered by mistake (study admin; audited). A
+/// device with recordings, calibration profiles or jobs is 409: its profiles are the history
+/// that results cite, and the schema would delete them with it.
+#[utoipa::path(delete, path = "/api/v1/studies/{study}/devices/{device}", operation_id = "devices_delete", tag = "devices",
+    params(("study" = String, Path, description = "study id"), ("device" = String, Path, description = "device id")),
+    responses((status = 204, description = "deleted"),
+        (status = 409, description = "the device has recordings, calibration profiles or jobs (problem+json)", body = crate::error::Problem)))]
+pub async fn delete(
+    State(st): State<AppState>,
+    auth: Auth,
+    Path((study, d)): Path<(String, String)>,
+) -> ApiResult<StatusCode> {
+    study_for(&st, &auth, &study, Role::Admin).await?;
+    let mut tx = db::begin_write(&st.pool).await?;
+    if db::devices::get(&mut *tx, &study, &d).await?.is_none() {
+        return Err(ApiError::not_found(format_args!("device '{d}'")));
+    }
+    let (recordings, profiles, jobs) = db::devices::references(&mut *tx, &d).await?;
+    if recordings + profiles + jobs > 0 {
+        return Err(ApiError::Conflict(format!(
+            "device '{d}' has {recordings} recording(s), {profiles} calibration profile(s) and {jobs} job(s); \
+             it stays as their record"
+        )));
+    }
+    db::devices::delete(&mut *tx, &study, &d).await?;
+    db::audit::append(&mut *tx, &auth.actor(), "device.delete", Some(&study), Some(&d), None).await?;
+    tx.commit().await?;
+    Ok(StatusCode::NO_CONTENT)
+}
+
 /// Loads a device addressed without its study, checking the caller's role in its study.
 pub async fn device_for(st: &AppState, auth: &Auth, device: &str, min: Role) -> ApiResult<Device> {
     let d = db::devices::get_any(&st.pool, device).await?;

@@ -210,14 +210,16 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn a_gap_ends_the_segment_and_the_next_one_starts_with_a_flag() {
-        // One walk 5–25 s with a 1.5 s hole at 14 s (longer than max_gap_s = 0.5 s): two
-        // segments, never merged across the gap, each flagged at its first sample.
-        let samples = walk(30.0, &[(5.0, 25.0)], (14.0, 15.5));
-        let mut amb = Ambulation::new(AmbulationParams::default()).unwrap();
+    /// Feeds every sample (heading 0) and drains the gate, to the end. `before_push` sees each
+    /// sample's time and how many samples the gate had released by then.
+    fn gate_all(
+        amb: &mut Ambulation,
+        samples: &[Sample],
+        mut before_push: impl FnMut(&mut Ambulation, f64, usize),
+    ) -> Vec<GatedSample> {
         let mut out = Vec::new();
-        for s in &samples {
+        for s in samples {
+            before_push(amb, s.t_s, out.len());
             amb.push(s.t_s, s.acc_g, s.gyr_dps, 0.0);
             while let Some(g) = amb.pop() {
                 out.push(g);
@@ -227,6 +229,16 @@ mod tests {
         while let Some(g) = amb.pop() {
             out.push(g);
         }
+        out
+    }
+
+    #[test]
+    fn a_gap_ends_the_segment_and_the_next_one_starts_with_a_flag() {
+        // One walk 5–25 s with a 1.5 s hole at 14 s (longer than max_gap_s = 0.5 s): two
+        // segments, never merged across the gap, each flagged at its first sample.
+        let samples = walk(30.0, &[(5.0, 25.0)], (14.0, 15.5));
+        let mut amb = Ambulation::new(AmbulationParams::default()).unwrap();
+        let out = gate_all(&mut amb, &samples, |_, _, _| {});
         let segs = amb.segments();
         assert_eq!(segs.len(), 2, "{segs:?}");
         assert!(segs[0].end_s < 14.0 && segs[1].start_s >= 15.5, "{segs:?}");
@@ -251,22 +263,13 @@ mod tests {
         // that sample — released seconds after it was pushed — and on no other.
         let samples = walk(30.0, &[(5.0, 25.0)], (f64::NAN, f64::NAN));
         let mut amb = Ambulation::new(AmbulationParams::default()).unwrap();
-        let mut out = Vec::new();
         let mut held_at_reset = Vec::new();
-        for s in &samples {
-            if s.t_s == 12.0 || s.t_s == 18.5 {
-                amb.reset_counters_at(s.t_s);
-                held_at_reset.push(out.len());
+        let out = gate_all(&mut amb, &samples, |amb, t_s, released| {
+            if t_s == 12.0 || t_s == 18.5 {
+                amb.reset_counters_at(t_s);
+                held_at_reset.push(released);
             }
-            amb.push(s.t_s, s.acc_g, s.gyr_dps, 0.0);
-            while let Some(g) = amb.pop() {
-                out.push(g);
-            }
-        }
-        amb.finish();
-        while let Some(g) = amb.pop() {
-            out.push(g);
-        }
+        });
         assert_eq!(out.len(), samples.len());
         let resets: Vec<f64> = out.iter().filter(|g| g.reset_counters).map(|g| g.t_s).collect();
         assert_eq!(resets, [12.0, 18.5]);

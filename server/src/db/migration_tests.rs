@@ -18,20 +18,24 @@ async fn count(pool: &sqlx::SqlitePool, table: &'static str) -> i64 {
     sqlx::query_scalar(sql).fetch_one(pool).await.unwrap()
 }
 
-#[tokio::test]
-async fn rebuilding_jobs_keeps_results_and_foreign_keys() {
-    let dir = tempfile::tempdir().unwrap();
-    let url = format!("sqlite://{}", dir.path().join("t.db").display());
+/// A new database file in `dir`, foreign keys on, on one connection (as migrations run).
+async fn empty_database(dir: &std::path::Path) -> sqlx::SqlitePool {
+    let url = format!("sqlite://{}", dir.join("t.db").display());
     let opts = SqliteConnectOptions::from_str(&url)
         .unwrap()
         .create_if_missing(true)
         .foreign_keys(true);
-    // One connection, as the migration runs on one.
-    let pool = SqlitePoolOptions::new()
+    SqlitePoolOptions::new()
         .max_connections(1)
         .connect_with(opts)
         .await
-        .unwrap();
+        .unwrap()
+}
+
+#[tokio::test]
+async fn rebuilding_jobs_keeps_results_and_foreign_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let pool = empty_database(dir.path()).await;
     sqlx::raw_sql(INIT).execute(&pool).await.unwrap();
     sqlx::raw_sql(
         "INSERT INTO studies VALUES ('st', 's', NULL, 't');
@@ -91,16 +95,7 @@ async fn rebuilding_jobs_keeps_results_and_foreign_keys() {
 #[tokio::test]
 async fn recordings_from_before_start_utc_get_it_at_start_up() {
     let dir = tempfile::tempdir().unwrap();
-    let url = format!("sqlite://{}", dir.path().join("t.db").display());
-    let opts = SqliteConnectOptions::from_str(&url)
-        .unwrap()
-        .create_if_missing(true)
-        .foreign_keys(true);
-    let pool = SqlitePoolOptions::new()
-        .max_connections(1)
-        .connect_with(opts)
-        .await
-        .unwrap();
+    let pool = empty_database(dir.path()).await;
     sqlx::raw_sql(INIT).execute(&pool).await.unwrap();
     sqlx::raw_sql(VALIDATION).execute(&pool).await.unwrap();
     sqlx::raw_sql(

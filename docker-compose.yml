@@ -16,7 +16,8 @@ services:
     # Running jobs get ROTOMETER_SHUTDOWN_GRACE_S (20 s) to finish on stop.
     stop_grace_period: 30s
     healthcheck:
-      test: ["CMD-SHELL", "exec 3<>/dev/tcp/127.0.0.1/8080 && printf 'GET /healthz HTTP/1.0\\r\\n\\r\\n' >&3 && grep -q '200 OK' <&3"]
+      # The image has no curl, and CMD-SHELL runs dash (no /dev/tcp): the binary checks itself.
+      test: ["CMD", "rotometer", "healthcheck"]
       interval: 30s
       timeout: 5s
       retries: 3

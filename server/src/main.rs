@@ -33,6 +33,8 @@ enum Command {
     Serve(cli::serve::Args),
     /// Manage API tokens.
     Token(cli::token::Args),
+    /// Exit 0 when a running server answers `GET /healthz` (a container health check).
+    Healthcheck(cli::healthcheck::Args),
     /// Measure throughput and memory of the pipeline on a generated 24-hour recording.
     Bench(cli::bench::Args),
 }
@@ -48,6 +50,7 @@ fn main() -> std::process::ExitCode {
         Command::Validate(a) => cli::validate::run(a),
         Command::Serve(a) => cli::serve::run(a),
         Command::Token(a) => cli::token::run(a),
+        Command::Healthcheck(a) => cli::healthcheck::run(a),
         Command::Bench(a) => cli::bench::run(a),
     };
     match result {

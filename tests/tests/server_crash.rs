@@ -63,3 +63,38 @@ async fn sigkill_during_a_job_loses_nothing_and_yields_one_result() {
     assert_eq!(again.status, 200);
     assert_eq!(again.json["recording"]["id"], rec.as_str());
 }
+
+/// `rotometer healthcheck` (the container's health check in docker-compose.yml) exits 0 while
+/// the server answers `/healthz` and fails once it is gone; an unspecified bind address such as
+/// the container's `0.0.0.0` is checked on the loopback.
+#[test]
+fn healthcheck_subcommand_follows_the_server() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut server = Server::start(dir.path(), &[]);
+    let port = server
+        .base
+        .rsplit(':')
+        .next()
+        .unwrap()
+        .trim_end_matches('/')
+        .to_string();
+    let check = |bind: &str| {
+        std::process::Command::new(binary())
+            .args(["healthcheck", "--timeout-s", "2"])
+            .env("ROTOMETER_BIND", bind)
+            .output()
+            .unwrap()
+    };
+    let up = check(&format!("0.0.0.0:{port}"));
+    assert!(up.status.success(), "{}", String::from_utf8_lossy(&up.stderr));
+    server.kill();
+    let down = check(&format!("127.0.0.1:{port}"));
+    assert!(!down.status.success());
+    assert!(String::from_utf8_lossy(&down.stderr).contains("/healthz"));
+
+    let compose = std::fs::read_to_string(workspace_root().join("docker-compose.yml")).unwrap();
+    assert!(
+        compose.contains(r#"test: ["CMD", "rotometer", "healthcheck"]"#),
+        "compose health check"
+    );
+}

@@ -190,7 +190,7 @@ impl<R: Read> CanonicalCsvReader<R> {
             let raw = String::from_utf8_lossy(&self.buf[s..e]);
             // A byte-order mark (Excel's "CSV UTF-8" puts one before the first line) is not part
             // of the text; format detection skips it too.
-            let text = raw.trim().trim_start_matches('\u{feff}').trim().to_string();
+            let text = super::detect::strip_bom(raw.trim()).trim().to_string();
             self.line += 1;
             if text.is_empty() {
                 continue;
@@ -209,7 +209,7 @@ impl<R: Read> CanonicalCsvReader<R> {
                 continue;
             }
             // Names may be quoted (`"t_s","acc_x_g",…`, as spreadsheets write them).
-            let cols: Vec<&str> = text.split(',').map(|c| unquote(c.trim())).collect();
+            let cols: Vec<&str> = text.split(',').map(|c| super::detect::unquote(c.trim())).collect();
             return self.check_header(&cols);
         }
     }
@@ -406,11 +406,6 @@ enum Next {
     /// A blank line, or one with problems (recorded in the issue list).
     Nothing,
     End,
-}
-
-/// A column name without one pair of surrounding double quotes.
-fn unquote(c: &str) -> &str {
-    c.strip_prefix('"').and_then(|c| c.strip_suffix('"')).unwrap_or(c)
 }
 
 #[inline]

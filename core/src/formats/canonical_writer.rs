@@ -80,7 +80,7 @@ pub fn parse_header_comments(head: &[u8]) -> BTreeMap<String, String> {
     let mut out = BTreeMap::new();
     for line in head.split(|&b| b == b'\n') {
         let line = String::from_utf8_lossy(line);
-        let line = line.trim_end_matches('\r').trim_start_matches('\u{feff}');
+        let line = super::detect::strip_bom(line.trim_end_matches('\r'));
         let Some(rest) = line.strip_prefix('#') else { break };
         if let Some((k, v)) = rest.split_once(':') {
             let k = k.trim();

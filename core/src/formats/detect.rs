@@ -18,18 +18,32 @@ pub enum Detected {
     Unknown,
 }
 
+/// A line without a leading byte-order mark (Excel's "CSV UTF-8" puts one before the first
+/// line). Detection and both CSV readers strip it with this one function, so what detection
+/// accepts is what the reader reads.
+pub(crate) fn strip_bom(line: &str) -> &str {
+    line.trim_start_matches('\u{feff}')
+}
+
+/// A column name without one pair of surrounding double quotes (as spreadsheet programs
+/// write them). Shared by detection and the canonical reader for the same reason as
+/// [`strip_bom`]: a half-quoted name such as `"t_s` is not canonical for either.
+pub(crate) fn unquote(c: &str) -> &str {
+    c.strip_prefix('"').and_then(|c| c.strip_suffix('"')).unwrap_or(c)
+}
+
 /// The first line that is not a `#` comment (BOM and `\r` removed), if the prefix holds one.
 pub fn first_data_line(prefix: &[u8]) -> Option<String> {
     let text = String::from_utf8_lossy(prefix);
     text.split('\n')
-        .map(|l| l.trim_end_matches('\r').trim_start_matches('\u{feff}'))
+        .map(|l| strip_bom(l.trim_end_matches('\r')))
         .find(|l| !l.starts_with('#') && !l.trim().is_empty())
         .map(str::to_string)
 }
 
 /// Whether a header line is the canonical one; `Some(true)` with magnetometer columns.
 pub fn canonical_header(line: &str) -> Option<bool> {
-    let cols: Vec<&str> = line.split(',').map(|c| c.trim().trim_matches('"')).collect();
+    let cols: Vec<&str> = line.split(',').map(|c| unquote(c.trim())).collect();
     let base = cols.len() >= CANONICAL_COLUMNS.len() && cols[..CANONICAL_COLUMNS.len()] == CANONICAL_COLUMNS;
     if !base {
         return None;
@@ -100,5 +114,17 @@ mod tests {
         // A CSV whose first column happens to be called MD... is text, not CWA.
         assert_eq!(sniff(b"MDx,b\n1,2\n"), Detected::Text { canonical: None });
         assert_eq!(sniff(&[0xff, 0xfe, 0, 1, 2]), Detected::Unknown);
+    }
+
+    /// Detection cleans column names exactly as the canonical reader does: a byte-order mark
+    /// and one pair of quotes go, a half-quoted name stays (and is not canonical).
+    #[test]
+    fn header_cleaning_matches_the_reader() {
+        let quoted = "\u{feff}\"t_s\",\"acc_x_g\",acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps\n";
+        assert_eq!(sniff(quoted.as_bytes()), Detected::Text { canonical: Some(false) });
+        let half = "\"t_s,acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps\n";
+        assert_eq!(sniff(half.as_bytes()), Detected::Text { canonical: None });
+        let doubled = "\"\"t_s\"\",acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps\n";
+        assert_eq!(sniff(doubled.as_bytes()), Detected::Text { canonical: None });
     }
 }

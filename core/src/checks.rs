@@ -21,6 +21,95 @@ pub const MOVEMENT_ACC_STD_G: f64 = 0.05;
 /// Plausible Earth magnetic field strength, µT (NOAA WMM: ~25–65 µT at the surface).
 pub const EARTH_FIELD_UT: (f64, f64) = (25.0, 65.0);
 
+/// Beyond any accelerometer a belt-worn logger carries, g (Axivity AX3/AX6 ±16 g, most
+/// wearable IMUs ±16 g at most): a value this large is a corrupt field or a wrong unit.
+pub const ACC_RANGE_MAX_G: f64 = 64.0;
+/// Beyond any wearable gyroscope's range, °/s (AX6 and most MEMS gyroscopes ±2000 °/s, a few
+/// ±4000): a trunk in °/s declared as rad/s reads 57× its 50–200 °/s turns, far above this.
+pub const GYRO_RANGE_MAX_DPS: f64 = 4000.0;
+/// Beyond any wearable magnetometer's range, µT (AK09916 ±4 900 µT): the Earth's field is ~50.
+pub const MAG_RANGE_MAX_UT: f64 = 10_000.0;
+/// Samples whose largest |gyro| reaches [`GYRO_MAX_LOOKS_LIKE_RAD_DPS`] that a recording with
+/// movement must have, as a share of its samples, not to look like rad/s: walking alone gives
+/// percents (trunk pitch and roll sway at ±20–30 °/s), while in rad/s only glitches exceed 8.
+/// A count rather than the maximum, so that one stray value cannot hide the wrong unit.
+pub const GYRO_FAST_SHARE_MIN: f64 = 1e-4;
+/// ... and at least this many of them, whatever the recording's length.
+pub const GYRO_FAST_MIN_SAMPLES: u64 = 3;
+
+/// Longest span one recording may cover, s (31 days; Axivity loggers record up to ~2 weeks).
+/// A time jump beyond it is a corrupt timestamp, and would make the decimated heading series
+/// (which covers gaps) grow without bound.
+pub const MAX_RECORDING_SPAN_S: f64 = 31.0 * 86_400.0;
+/// Fastest plausible mean sample rate, Hz: a time column in hours or ms·10⁻³ labelled `t_s`
+/// gives absurd rates, and a filter integrating microsecond steps would see no rotation.
+pub const MAX_SAMPLE_RATE_HZ: f64 = 10_000.0;
+/// Intervals a recording needs before its time column is judged by the rate checks.
+pub const TIME_CHECK_MIN_INTERVALS: u64 = 100;
+
+/// A number for a message: plain below 10⁹, in scientific notation above (a corrupt
+/// timestamp of 1e300 s would otherwise print 300 digits).
+pub fn readable(x: f64) -> String {
+    if x.abs() < 1e9 {
+        format!("{}", (x * 1e6).round() / 1e6)
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// The problem with a recording's timestamps once more of its sample intervals are gaps than
+/// not (a time column in ms or a sample index labelled `t_s`, or a rate far below what the
+/// method needs); `None` while they are plausible. Judged from
+/// [`TIME_CHECK_MIN_INTERVALS`] intervals on.
+pub fn mostly_gaps(gaps: u64, intervals: u64, max_gap_s: f64) -> Option<String> {
+    (gaps >= TIME_CHECK_MIN_INTERVALS && gaps > intervals).then(|| {
+        format!(
+            "{gaps} of the first {} sample intervals are longer than the {max_gap_s} s gap limit: the time column does not look like seconds at a sensor's rate (milliseconds or a sample index labelled t_s?)",
+            gaps + intervals
+        )
+    })
+}
+
+/// The problem with a recording whose samples come faster than any logger's, `None` if none.
+pub fn too_fast(intervals: u64, integrated_s: f64) -> Option<String> {
+    if intervals < TIME_CHECK_MIN_INTERVALS {
+        return None;
+    }
+    let rate = intervals as f64 / integrated_s;
+    (rate > MAX_SAMPLE_RATE_HZ || rate.is_nan()).then(|| {
+        format!(
+            "the timestamps advance {:.3e} s per sample ({} Hz), faster than any logger's {MAX_SAMPLE_RATE_HZ} Hz: the time column does not look like seconds",
+            integrated_s / intervals as f64,
+            readable(rate.round())
+        )
+    })
+}
+
+/// A sample value beyond the range of every sensor of its kind: its first occurrence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct OutOfRange {
+    t_s: f64,
+    value: f64,
+}
+
+/// First out-of-range value of one sensor, and how many samples had one.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct RangeTally {
+    first: Option<OutOfRange>,
+    samples: u64,
+}
+
+impl RangeTally {
+    #[inline]
+    fn check(&mut self, t_s: f64, v: [f64; 3], max: f64) {
+        let worst = v[0].abs().max(v[1].abs()).max(v[2].abs());
+        if worst > max {
+            self.samples += 1;
+            self.first.get_or_insert(OutOfRange { t_s, value: worst });
+        }
+    }
+}
+
 /// Accumulates what the checks need, one sample at a time (constant memory).
 #[derive(Debug, Clone, Default)]
 pub struct PlausibilityCheck {
@@ -36,6 +125,11 @@ pub struct PlausibilityCheck {
     mag_norm_sum: f64,
     mag_min: [f64; 3],
     mag_max: [f64; 3],
+    /// Samples whose largest |gyro| reached [`GYRO_MAX_LOOKS_LIKE_RAD_DPS`].
+    gyr_fast: u64,
+    acc_range: RangeTally,
+    gyr_range: RangeTally,
+    mag_range: RangeTally,
 }
 
 /// The norm statistics (accelerometer mean and SD, magnetometer mean and per-axis span) use
@@ -57,11 +151,18 @@ impl PlausibilityCheck {
             self.acc_norm_sum += a;
             self.acc_norm_sq_sum += a * a;
         }
-        for g in s.gyr_dps {
-            let g = g.abs();
-            if g > self.gyr_max_abs_dps {
-                self.gyr_max_abs_dps = g;
-            }
+        let g = s.gyr_dps[0].abs().max(s.gyr_dps[1].abs()).max(s.gyr_dps[2].abs());
+        if g > self.gyr_max_abs_dps {
+            self.gyr_max_abs_dps = g;
+        }
+        self.gyr_fast += (g >= GYRO_MAX_LOOKS_LIKE_RAD_DPS) as u64;
+        // NaN never reaches here (the readers refuse non-finite values); ±inf does fail it.
+        if g > GYRO_RANGE_MAX_DPS {
+            self.gyr_range.check(s.t_s, s.gyr_dps, GYRO_RANGE_MAX_DPS);
+        }
+        self.acc_range.check(s.t_s, s.acc_g, ACC_RANGE_MAX_G);
+        if let Some(m) = s.mag_ut {
+            self.mag_range.check(s.t_s, m, MAG_RANGE_MAX_UT);
         }
         if sampled && let Some(m) = s.mag_ut {
             if self.mag_n == 0 {
@@ -105,7 +206,9 @@ impl PlausibilityCheck {
             ..Default::default()
         };
         let m = self.mean_acc_norm_g();
-        if m > ACC_NORM_LOOKS_LIKE_MS2_G && (7.0..=12.5).contains(&m) {
+        // Out-of-range values (reported below) would make the mean say nothing.
+        if self.acc_range.samples > 0 {
+        } else if m > ACC_NORM_LOOKS_LIKE_MS2_G && (7.0..=12.5).contains(&m) {
             issues.push(Issue {
                 at: at("acc_*_g"),
                 reason: format!(
@@ -118,19 +221,54 @@ impl PlausibilityCheck {
                 reason: format!("mean accelerometer norm is {m:.3} g, implausible for a worn sensor (≈ 1 g expected)"),
             });
         }
+        let fast_needed = GYRO_FAST_MIN_SAMPLES.max((GYRO_FAST_SHARE_MIN * self.seen as f64).ceil() as u64);
         if has_gyroscope
             && self.acc_norm_std_g() > MOVEMENT_ACC_STD_G
             && self.gyr_max_abs_dps > 0.0
-            && self.gyr_max_abs_dps < GYRO_MAX_LOOKS_LIKE_RAD_DPS
+            && self.gyr_fast < fast_needed
+            && self.gyr_range.samples == 0
         {
             issues.push(Issue {
                 at: at("gyr_*_dps"),
-                reason: format!(
-                    "the sensor moved (accelerometer norm SD {:.2} g) but |gyroscope| never exceeded {:.2}: the values look like rad/s, but the columns declare °/s",
-                    self.acc_norm_std_g(),
-                    self.gyr_max_abs_dps
-                ),
+                reason: if self.gyr_fast == 0 {
+                    format!(
+                        "the sensor moved (accelerometer norm SD {:.2} g) but |gyroscope| never exceeded {:.2}: the values look like rad/s, but the columns declare °/s",
+                        self.acc_norm_std_g(),
+                        self.gyr_max_abs_dps
+                    )
+                } else {
+                    format!(
+                        "the sensor moved (accelerometer norm SD {:.2} g) but only {} of {} samples reached {GYRO_MAX_LOOKS_LIKE_RAD_DPS} in |gyroscope| (largest {:.2}): the values look like rad/s, but the columns declare °/s",
+                        self.acc_norm_std_g(),
+                        self.gyr_fast,
+                        self.seen,
+                        self.gyr_max_abs_dps
+                    )
+                },
             });
+        }
+        let ranges = [
+            (&self.acc_range, "acc_*_g", ACC_RANGE_MAX_G, "g", "an accelerometer"),
+            (&self.gyr_range, "gyr_*_dps", GYRO_RANGE_MAX_DPS, "°/s", "a gyroscope"),
+            (&self.mag_range, "mag_*_ut", MAG_RANGE_MAX_UT, "µT", "a magnetometer"),
+        ];
+        for (tally, field, max, unit, sensor) in ranges {
+            if let Some(first) = tally.first {
+                let hint = if field == "gyr_*_dps" {
+                    " (°/s data declared as rad/s read 57× too large)"
+                } else {
+                    ""
+                };
+                issues.push(Issue {
+                    at: at(field),
+                    reason: format!(
+                        "{} sample(s) beyond ±{max} {unit}, more than {sensor} worn on the body can measure, the first at t = {} s ({} {unit}): corrupt values or a wrong unit{hint}",
+                        tally.samples,
+                        readable(first.t_s),
+                        readable(first.value)
+                    ),
+                });
+            }
         }
         issues
     }
@@ -229,6 +367,64 @@ mod tests {
         let issues = walk(1.0, std::f64::consts::PI / 180.0).unit_issues("w.csv", true);
         assert_eq!(issues.total, 1);
         assert!(issues.issues[0].reason.contains("rad/s"));
+    }
+
+    /// One stray value of 9 in rad/s data declared as °/s hid the wrong unit when the check
+    /// looked at the largest |gyro| only (found in review).
+    #[test]
+    fn one_stray_value_does_not_hide_rad_per_s() {
+        let mut c = walk(1.0, std::f64::consts::PI / 180.0);
+        c.push(&Sample {
+            t_s: 99.0,
+            acc_g: [0.0, 0.0, 1.0],
+            gyr_dps: [9.0, 0.0, 0.0],
+            mag_ut: None,
+        });
+        let issues = c.unit_issues("w.csv", true);
+        assert_eq!(issues.total, 1);
+        assert!(
+            issues.issues[0].reason.contains("only 1 of 1001 samples"),
+            "{:?}",
+            issues.issues
+        );
+        // A real walk in °/s has many samples above 8 °/s and passes.
+        assert!(walk(1.0, 1.0).gyr_fast >= GYRO_FAST_MIN_SAMPLES);
+    }
+
+    /// Values beyond every sensor's range are refused with the sensor, the count and the first
+    /// time — °/s declared as rad/s (57× too large), a corrupt 1e308 — whatever the mean says.
+    #[test]
+    fn values_beyond_sensor_range_are_named_with_their_time() {
+        let mut c = walk(1.0, 100.0);
+        c.push(&Sample {
+            t_s: 12.5,
+            acc_g: [1e308, 0.0, 1.0],
+            gyr_dps: [0.0; 3],
+            mag_ut: Some([0.0, 2e4, 0.0]),
+        });
+        let issues = c.unit_issues("w.csv", true);
+        let reasons: Vec<&str> = issues.issues.iter().map(|i| i.reason.as_str()).collect();
+        assert_eq!(issues.total, 3, "{reasons:?}");
+        assert_eq!(issues.issues[0].at.field.as_deref(), Some("acc_*_g"));
+        assert!(reasons[0].contains("1 sample(s) beyond ±64 g") && reasons[0].contains("t = 12.5 s"));
+        assert_eq!(issues.issues[1].at.field.as_deref(), Some("gyr_*_dps"));
+        assert!(reasons[1].contains("beyond ±4000 °/s") && reasons[1].contains("declared as rad/s"));
+        assert!(reasons[2].contains("beyond ±10000 µT"));
+        // Inside the ranges nothing is said.
+        assert!(walk(1.0, 1.0).unit_issues("w.csv", true).is_empty());
+    }
+
+    #[test]
+    fn time_columns_not_in_seconds_are_named() {
+        assert!(mostly_gaps(99, 0, 0.1).is_none(), "too few intervals to judge");
+        assert!(mostly_gaps(100, 0, 0.1).unwrap().contains("100 of the first 100"));
+        assert!(mostly_gaps(100, 100, 0.1).is_none());
+        assert!(mostly_gaps(101, 100, 0.1).is_some());
+        assert!(too_fast(1000, 10.0).is_none(), "100 Hz");
+        assert!(too_fast(1000, 1e-6).unwrap().contains("1.000e9 Hz"));
+        assert!(too_fast(99, 1e-9).is_none());
+        assert_eq!(readable(69.99), "69.99");
+        assert_eq!(readable(1e300), "1.000e300");
     }
 
     #[test]

@@ -129,13 +129,26 @@ fn inspect_source(mut src: BoxedSource, name: &str, max_samples: Option<u64>) ->
             reason: "the recording contains no samples".into(),
         });
     }
+    let duration_s = last_t - first_t.unwrap_or(last_t);
+    // The one recording-level check the sample times alone decide: the analysis would refuse
+    // this recording after the upload (`rotometer_core::checks::MAX_RECORDING_SPAN_S`).
+    if duration_s > rotometer_core::checks::MAX_RECORDING_SPAN_S {
+        return Err(ReadError::Unsupported {
+            file: name.to_string(),
+            reason: format!(
+                "the samples span {} days, more than the {:.0} days one recording may cover (a corrupt timestamp?)",
+                rotometer_core::checks::readable((duration_s / 86_400.0).round()),
+                rotometer_core::checks::MAX_RECORDING_SPAN_S / 86_400.0
+            ),
+        });
+    }
     let meta = src.meta();
     Ok(Inspection {
         format: format_label(meta),
         start_time: meta.start_time.clone(),
         device_serial: meta.device_id.clone(),
         samples,
-        duration_s: last_t - first_t.unwrap_or(last_t),
+        duration_s,
     })
 }
 

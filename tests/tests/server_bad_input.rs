@@ -51,6 +51,26 @@ async fn bad_input_is_refused_cleanly() {
     let mut cut = canonical_csv(2.0, 50.0, 0.0, 2);
     cut.truncate(cut.len() - 30);
     c.put_bytes(&up, cut).await.problem(422);
+    // A corrupt timestamp 10¹² s ahead: refused before it is registered (its analysis would
+    // refuse it, and it once made the job's heading series exhaust the server's memory).
+    let text = String::from_utf8(canonical_csv(2.0, 50.0, 0.0, 5)).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let last = lines.len() - 1;
+    let (t, rest) = lines[last].split_once(',').unwrap();
+    lines[last] = format!("{},{rest}", t.parse::<f64>().unwrap() + 1e12);
+    let r = c
+        .put_bytes(
+            &up,
+            (lines.join(
+                "
+",
+            ) + "
+")
+            .into_bytes(),
+        )
+        .await;
+    let detail = r.problem(422);
+    assert!(r.text.contains("31 days"), "{detail} {}", r.text);
     // Empty body.
     c.put_bytes(&up, Vec::new()).await.problem(400);
     assert_eq!(recordings().await, 0);

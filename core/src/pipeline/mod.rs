@@ -100,6 +100,9 @@ pub enum AnalysisError {
     Unusable { file: String, reason: String },
     #[error(transparent)]
     Ambulation(#[from] crate::ambulation::ParamError),
+    /// A parameter of the analysis itself is out of range (not the recording's fault).
+    #[error("invalid analysis parameter: {0}")]
+    InvalidParameter(String),
 }
 
 /// Analyses one recording. Memory stays bounded whatever the recording's length.
@@ -114,7 +117,35 @@ pub fn analyze<S: SampleSource + ?Sized>(
     run::run(src, config, observer)
 }
 
+/// Fastest heading-series rate a report may ask for, Hz: the series is a decimation, and no
+/// logger this reads samples faster than the CWA reader's 3 200 Hz cap.
+pub const MAX_HEADING_RATE_HZ: f64 = 3200.0;
+
 impl AnalysisConfig {
+    /// Refuses parameters no analysis can use, with the parameter's name: a `NaN` β would
+    /// freeze the filter (zero turns), a negative one swap its correction, an infinite
+    /// heading rate ask for an unbounded series. The CLI and the server both run it (through
+    /// [`analyze`]), so both refuse the same values.
+    pub fn validate(&self) -> Result<(), AnalysisError> {
+        let bad = |m: String| Err(AnalysisError::InvalidParameter(m));
+        if let Some(b) = self.beta
+            && !(b.is_finite() && b > 0.0)
+        {
+            return bad(format!("beta must be a positive number, got {b}"));
+        }
+        let r = self.heading_rate_hz;
+        if !(r.is_finite() && r > 0.0 && r <= MAX_HEADING_RATE_HZ) {
+            return bad(format!(
+                "heading rate must be above 0 and at most {MAX_HEADING_RATE_HZ} Hz, got {r}"
+            ));
+        }
+        let g = self.max_gap_s;
+        if !(g.is_finite() && g > 0.0) {
+            return bad(format!("max gap must be a positive number of seconds, got {g}"));
+        }
+        Ok(())
+    }
+
     /// The method to use and why: the user's choice, else MARG when a calibration profile with a
     /// passing magnetometer calibration is given and the recording has a magnetometer, else IMU
     /// (the paper's advice: the magnetometer is easily disturbed indoors).

@@ -9,6 +9,10 @@ use crate::sample::{Sample, Vec3, norm};
 pub const PREFIX_MAX_S: f64 = 300.0;
 /// The prefix ends early once it holds this much movement, s (enough to see gravity while walking).
 pub const PREFIX_MOVING_S: f64 = 30.0;
+/// The prefix also ends after this many samples (300 s at 666 Hz; 17.6 MB of samples), so a
+/// time column in the wrong unit (hours labelled seconds: 300 "s" would be days of data)
+/// cannot make it buffer the whole recording. Loggers at up to 666 Hz never reach it.
+pub const PREFIX_MAX_SAMPLES: usize = 200_000;
 /// Accelerometer-norm standard deviation over a 1-s window that counts as movement, g.
 pub const MOVING_ACC_STD_G: f64 = 0.05;
 /// Movement needed before the moving windows alone decide the mounting, s.
@@ -101,7 +105,7 @@ impl PrefixCollector {
         self.samples.push(s);
         self.moving.push(s.t_s, s.acc_g);
         let span = s.t_s - self.samples[0].t_s;
-        self.moving.moving_s >= PREFIX_MOVING_S || span >= PREFIX_MAX_S
+        self.moving.moving_s >= PREFIX_MOVING_S || span >= PREFIX_MAX_S || self.samples.len() >= PREFIX_MAX_SAMPLES
     }
 
     /// Mean gravity direction for mounting detection: over moving windows when there are at

@@ -41,6 +41,7 @@ pub(super) fn run<S: SampleSource + ?Sized>(
     config: &AnalysisConfig,
     observer: &mut dyn Observer,
 ) -> Result<AnalysisReport, AnalysisError> {
+    config.validate()?;
     let meta = src.meta().clone();
     let file = meta.source.clone();
     let (method, method_reason) = config.resolve_method(meta.has_magnetometer);
@@ -135,6 +136,7 @@ pub(super) fn run<S: SampleSource + ?Sized>(
     }
     drop(prefix);
     drop(carry);
+    proc.stop_if_unusable(&file)?;
     // After the prefix loop hit the end of input, nothing is left to stream.
     while !eof {
         block.clear();
@@ -159,11 +161,16 @@ pub(super) fn run<S: SampleSource + ?Sized>(
                 }
             }
         }
+        proc.stop_if_unusable(&file)?;
         if let Some(p) = src.progress() {
             observer.progress(p);
         }
     }
     proc.flush(observer);
+    proc.stop_if_unusable(&file)?;
+    if let Some(reason) = crate::checks::too_fast(proc.intervals, proc.integrated_s) {
+        return Err(AnalysisError::Unusable { file, reason });
+    }
     observer.progress(1.0);
 
     checks.unit_issues(&file, meta.has_gyroscope).into_result(&file)?;
@@ -227,6 +234,10 @@ struct Processor {
     reinitialise: bool,
     /// Filtered samples on their way to heading and counters (see `lag.rs`: speed only).
     lag: DelayLine,
+    /// Why the recording cannot be analysed, found while streaming (a time jump beyond
+    /// [`crate::checks::MAX_RECORDING_SPAN_S`], a time column that is mostly gaps). Once set,
+    /// no later sample is processed: see the gap branch of `process_corrected`.
+    unusable: Option<String>,
 }
 
 /// A mounting re-decided during the stream.
@@ -289,7 +300,43 @@ impl Processor {
             mounting_changes: Vec::new(),
             reinitialise: false,
             lag: DelayLine::default(),
+            unusable: None,
         })
+    }
+
+    /// The error for a recording found unusable while streaming, if it was.
+    fn stop_if_unusable(&mut self, file: &str) -> Result<(), AnalysisError> {
+        match self.unusable.take() {
+            None => Ok(()),
+            Some(reason) => Err(AnalysisError::Unusable {
+                file: file.to_string(),
+                reason,
+            }),
+        }
+    }
+
+    /// Whether the gap from `prev_s` to `t_s` makes the recording unusable (recorded in
+    /// `unusable`): its span beyond [`crate::checks::MAX_RECORDING_SPAN_S`] (the heading series
+    /// covers gaps, so it would grow without bound), or more gaps than intervals.
+    #[cold]
+    #[inline(never)]
+    fn gap_makes_unusable(&mut self, prev_s: f64, t_s: f64) -> bool {
+        use crate::checks::{MAX_RECORDING_SPAN_S, mostly_gaps};
+        if self.unusable.is_some() {
+            return true;
+        }
+        if t_s - self.first_t > MAX_RECORDING_SPAN_S {
+            self.unusable = Some(format!(
+                "the time jumps from {} s to {} s, {} days after the first sample: beyond the {:.0} days one recording may span (a corrupt timestamp?)",
+                crate::checks::readable(prev_s),
+                crate::checks::readable(t_s),
+                crate::checks::readable(((t_s - self.first_t) / 86_400.0).round()),
+                MAX_RECORDING_SPAN_S / 86_400.0
+            ));
+        } else {
+            self.unusable = mostly_gaps(self.gaps.len() as u64 + 1, self.intervals, self.max_gap_s);
+        }
+        self.unusable.is_some()
     }
 
     /// One calibrated, sensor-frame sample.
@@ -365,6 +412,12 @@ impl Processor {
             }
             Some(prev) => {
                 let dt = s.t_s - prev;
+                // A recording found unusable stops here, before `prev_t` moves on: every later
+                // sample is again more than a gap after `prev_t` and comes back here, so
+                // nothing after it is processed.
+                if dt > self.max_gap_s && self.gap_makes_unusable(prev, s.t_s) {
+                    return;
+                }
                 if self.reinitialise {
                     // The mounting changed: the orientation so far is about the wrong axis.
                     self.reinitialise = false;

@@ -3,7 +3,8 @@
 
 /**
  * Creates an element: h('a', {href: '#/x', class: 'btn'}, 'text', child, …).
- * Attributes starting with "on" become listeners; `dataset` and `style` objects are merged;
+ * Attributes starting with "on" become listeners; `dataset` (null/undefined entries skipped)
+ * and `style` objects are merged;
  * null/undefined/false children are skipped; arrays are flattened.
  */
 export function h(tag, attrs = {}, ...children) {
@@ -15,7 +16,7 @@ export function h(tag, attrs = {}, ...children) {
     if (k.startsWith('on') && typeof v === 'function') {
       el.addEventListener(k.slice(2).toLowerCase(), v);
     } else if (k === 'dataset') {
-      Object.assign(el.dataset, v);
+      for (const [dk, dv] of Object.entries(v)) if (dv !== null && dv !== undefined) el.dataset[dk] = dv;
     } else if (k === 'style' && typeof v === 'object') {
       Object.assign(el.style, v);
     } else if (k === 'class') {

@@ -10,8 +10,10 @@ import os from 'node:os';
 import path from 'node:path';
 import zlib from 'node:zlib';
 import { execFileSync } from 'node:child_process';
-import { BIN, SHARED, SCREENSHOTS, apiClient, contrastRatio, launchBrowser, recordingFiles, screenshot, startServer } from './harness.mjs';
-import { fmtLI, fmtP, fmtInt } from '../../../web-static/js/format.js';
+import { BIN, SHARED, SCREENSHOTS, TRUE_COUNTS, apiClient, contrastRatio, launchBrowser, recordingFiles, screenshot, startServer } from './harness.mjs';
+// Only for p-values, which do not depend on which side is left: every count, LI and direction
+// below is checked against hard-coded expectations (TRUE_COUNTS, EXPECTED_LI).
+import { fmtP } from '../../../web-static/js/format.js';
 
 const LEVELS = ['90', '180', '270', '360'];
 /** Laptop and tablet viewports, CSS px. */
@@ -19,6 +21,17 @@ const LAPTOP = { width: 1366, height: 900 };
 const TABLET = { width: 820, height: 1180 };
 /** Time a page gets to show what the test looks for, ms. */
 const UI_TIMEOUT_MS = 30000;
+/**
+ * What the pages must print as LI = (R − L)/(R + L) for each kind of recording, per level,
+ * written out by hand from TRUE_COUNTS (lefty 90°: L 10, R 5 → (5 − 10)/15 = −0.33).
+ */
+const EXPECTED_LI = {
+  lefty: { 90: '-0.33', 180: '-0.60', 270: '-1.00', 360: '-1.00' },
+  righty: { 90: '+0.33', 180: '+0.60', 270: '+1.00', 360: '+1.00' },
+  walk: { 90: '0.00', 180: '0.00', 270: '0.00', 360: '0.00' },
+};
+/** Which kind of recording each participant has (P05's is uploaded through the page). */
+const KINDS = ['lefty', 'righty', 'walk', 'lefty', 'righty'];
 
 describe('dashboard', () => {
   let server;
@@ -48,8 +61,18 @@ describe('dashboard', () => {
     }
     seed.device = await api.post(`/api/v1/studies/${s}/devices`, { serial: 'BELT-001', model: 'test logger', mounting: 'auto' });
 
-    // Five distinct recordings: four seeded through the API, one uploaded through the page.
-    seed.files = recordingFiles(path.join(tmp, 'rec'), 5);
+    // Five distinct recordings, lopsided on purpose (P01 and P04 turn mostly left, P02 and P05
+    // mostly right, P03 as often each way): four seeded through the API, one uploaded through
+    // the page. The hard-coded expectations must be the simulator's truth, and the server's
+    // analysis must find exactly that; otherwise the page checks below would test nothing.
+    const recs = recordingFiles(path.join(tmp, 'rec'), KINDS);
+    seed.files = recs.map((r) => r.file);
+    for (const r of recs) {
+      for (const level of LEVELS) {
+        const t = r.truth.counts[level];
+        assert.deepEqual([t.left, t.right], TRUE_COUNTS[r.kind][level], `truth of ${path.basename(r.file)} at ${level}°`);
+      }
+    }
     seed.recordings = [];
     for (let i = 0; i < 4; i++) {
       const res = await api.upload(s, seed.participants[i].id, seed.files[i], { device: seed.device.id });
@@ -57,6 +80,10 @@ describe('dashboard', () => {
       seed.recordings.push(res.body.recording);
       const job = await api.waitJob(res.body.job.id);
       assert.equal(job.state, 'succeeded', `seed job of ${seed.files[i]}: ${job.error}`);
+      for (const level of LEVELS) {
+        const c = job.result.counts[level];
+        assert.deepEqual([c.left, c.right], TRUE_COUNTS[KINDS[i]][level], `server's counts of ${path.basename(seed.files[i])} at ${level}° (the analysis, not the page)`);
+      }
     }
 
     browser = await launchBrowser();
@@ -78,6 +105,14 @@ describe('dashboard', () => {
     await server?.stop();
     if (tmp) fs.rmSync(tmp, { recursive: true, force: true });
   });
+
+  /** Where a dot of the cohort plot is drawn: 'left' or 'right' of the LI = 0 line. */
+  async function sideOfZero(dot) {
+    const mid = async (loc) => { const b = await loc.boundingBox(); return b.x + b.width / 2; };
+    const x = await mid(dot.locator('circle, rect').first());
+    const zero = await mid(page.locator('#cohort-dots line.zero'));
+    return x < zero ? 'left' : 'right';
+  }
 
   test('a bad token is refused with a clear message; the right one signs in', async () => {
     await page.goto(server.url + '/');
@@ -138,8 +173,12 @@ describe('dashboard', () => {
     // data-state is set when the job has finished, whichever way.
     await page.waitForSelector(`#upload-list tr[data-file="${path.basename(fresh)}"][data-state]`, { timeout: 60000 });
     assert.equal(await freshRow.getAttribute('data-state'), 'succeeded');
-    assert.equal(await freshRow.locator('[role="progressbar"]').first().getAttribute('aria-valuenow'), '100', 'upload bar full');
+    // The upload bar is set to 100 % on success anyway; that the browser's progress events
+    // reported the whole file is what shows the bar followed the bytes.
+    assert.equal(await freshRow.getAttribute('data-uploaded-bytes'), String(fs.statSync(fresh).size), 'progress events reported every byte');
     assert.equal(await freshRow.locator('[role="progressbar"]').nth(1).getAttribute('aria-valuenow'), '100', 'job bar full');
+    // P05's walk leans right: 90° L 5 / R 10.
+    assert.match(await freshRow.locator('.status').innerText(), /90°: L 5 \/ R 10 \(LI \+0\.33\)/);
     await dupRow.locator('.badge', { hasText: 'duplicate' }).waitFor();
     assert.match(await dupRow.innerText(), new RegExp(`already uploaded as recording ${seed.recordings[0].id} of participant P01`));
     // The rejection names the file, the line and the field.
@@ -155,22 +194,49 @@ describe('dashboard', () => {
     await screenshot(page, '03-upload');
   });
 
+  /**
+   * The recording page's counts, LI, lean and turn events against the hard-coded truth of its
+   * kind; the turn events against the API's list too. Returns the API's result document.
+   */
+  async function checkRecordingPage(recId, kind) {
+    await page.waitForSelector('[data-page="recording"][data-chart-ready="true"]');
+    const doc = await api.get(`/api/v1/recordings/${recId}/result`);
+    let left = 0;
+    let right = 0;
+    for (const level of LEVELS) {
+      const [l, r] = TRUE_COUNTS[kind][level];
+      const row = page.locator(`#counts-table tr[data-level="${level}"]`);
+      assert.equal(await row.locator('.count-left').innerText(), String(l), `${kind}: left at ${level}°`);
+      assert.equal(await row.locator('.count-right').innerText(), String(r), `${kind}: right at ${level}°`);
+      assert.equal(await row.locator('.li').innerText(), EXPECTED_LI[kind][level], `${kind}: LI at ${level}°`);
+      left += l;
+      right += r;
+    }
+    const lean = { lefty: 'more left', righty: 'more right', walk: 'balanced' }[kind];
+    assert.equal((await page.locator('#counts-table tr[data-level="90"] td').allInnerTexts())[4], lean);
+    // One event row per turn, in the API's order; the direction label, its colour class and the
+    // sign of the angle (+ = left) agree with the API's direction and with the truth's totals.
+    assert.equal(doc.turns.length, left + right);
+    assert.match(await page.locator('#events').innerText(), new RegExp(`${left + right} turn events`));
+    const events = await page.locator('#events-table tbody tr').evaluateAll((trs) => trs.map((tr) => {
+      const td = tr.querySelectorAll('td');
+      return { label: td[1].textContent, cls: td[1].querySelector('span').className, angle: parseFloat(td[4].textContent) };
+    }));
+    assert.equal(events.length, doc.turns.length);
+    events.forEach((e, i) => {
+      const dir = doc.turns[i].direction;
+      assert.equal(e.label, dir === 'left' ? '◀ left' : 'right ▶', `event ${i} label`);
+      assert.equal(e.cls, dir === 'left' ? 'c-left' : 'c-right', `event ${i} colour`);
+      assert.ok(dir === 'left' ? e.angle > 0 : e.angle < 0, `event ${i}: ${dir} with angle ${e.angle}`);
+    });
+    assert.equal(events.filter((e) => e.label === '◀ left').length, left, 'left events');
+    assert.equal(events.filter((e) => e.label === 'right ▶').length, right, 'right events');
+    return doc;
+  }
+
   test('the recording view shows the turn counts the API reports, with the chart', async () => {
     await page.locator(`#upload-list tr[data-recording="${seed.uploaded}"] a`, { hasText: 'open recording' }).click();
-    await page.waitForSelector('[data-page="recording"][data-chart-ready="true"]');
-    const doc = await api.get(`/api/v1/recordings/${seed.uploaded}/result`);
-    let total = 0;
-    for (const level of LEVELS) {
-      const c = doc.counts[level];
-      const row = page.locator(`#counts-table tr[data-level="${level}"]`);
-      assert.equal(await row.locator('.count-left').innerText(), fmtInt(c.left), `left at ${level}°`);
-      assert.equal(await row.locator('.count-right').innerText(), fmtInt(c.right), `right at ${level}°`);
-      assert.equal(await row.locator('.li').innerText(), fmtLI(c.laterality_index), `LI at ${level}°`);
-      total += c.left + c.right;
-    }
-    assert.ok(total > 0, 'the recording has turns');
-    assert.equal(doc.turns.length, total);
-    assert.match(await page.locator('#events').innerText(), new RegExp(`${fmtInt(total)} turn events`));
+    const doc = await checkRecordingPage(seed.uploaded, 'righty');
     assert.match(await page.locator('#method').innerText(), new RegExp(doc.method.name.toUpperCase()));
     assert.match(await page.locator('#calibration-used').innerText(), /uncalibrated/);
     // The chart canvas is drawn and zooming narrows the range.
@@ -180,6 +246,11 @@ describe('dashboard', () => {
     await page.click('button:has-text("Zoom in")');
     await page.waitForFunction((b) => document.querySelector('#decimation-note').textContent !== b, before);
     await screenshot(page, '04-recording');
+  });
+
+  test('a recording that leans left shows more left turns, a negative LI and left events', async () => {
+    await page.goto(`${server.url}/#/s/${seed.study.id}/r/${seed.recordings[0].id}`);
+    await checkRecordingPage(seed.recordings[0].id, 'lefty');
   });
 
   test('left and right have one colour each, the same on every page, with 4.5:1 contrast', async () => {
@@ -213,16 +284,31 @@ describe('dashboard', () => {
     const sum = await api.get(`/api/v1/studies/${seed.study.id}/participants/${p1.id}/summary`);
     const rows = page.locator('#pooled-table tbody tr');
     assert.equal(await rows.count(), sum.levels.length);
+    // P01 has one recording that leans left.
     for (let i = 0; i < sum.levels.length; i++) {
       const l = sum.levels[i];
+      const [left, right] = TRUE_COUNTS.lefty[l.level_deg];
+      assert.deepEqual([l.left, l.right], [left, right], `API's pooled counts at ${l.level_deg}°`);
       const row = rows.nth(i);
-      assert.equal(await row.locator('.count-left').innerText(), fmtInt(l.left));
-      assert.equal(await row.locator('.count-right').innerText(), fmtInt(l.right));
-      assert.equal(await row.locator('.li').innerText(), fmtLI(l.laterality_index));
+      assert.equal(await row.locator('.count-left').innerText(), String(left), `pooled left at ${l.level_deg}°`);
+      assert.equal(await row.locator('.count-right').innerText(), String(right), `pooled right at ${l.level_deg}°`);
+      assert.equal(await row.locator('.li').innerText(), EXPECTED_LI.lefty[l.level_deg], `pooled LI at ${l.level_deg}°`);
       assert.equal(await row.locator('.binomial-p').innerText(), fmtP(l.binomial_p));
     }
-    assert.equal(await page.locator('#recordings-table tbody tr').count(), 1);
-    assert.equal(await page.locator('#li-per-day .dot').count(), sum.levels[0].laterality_index === null ? 0 : 1);
+    // Per recording: Recording, Start, Walking, then L, R, LI for each level.
+    const recRows = page.locator('#recordings-table tbody tr');
+    assert.equal(await recRows.count(), 1);
+    const cells = await recRows.first().locator('td').allInnerTexts();
+    LEVELS.forEach((level, k) => {
+      const [left, right] = TRUE_COUNTS.lefty[level];
+      assert.deepEqual(cells.slice(3 + 3 * k, 6 + 3 * k), [String(left), String(right), EXPECTED_LI.lefty[level]], `recording row at ${level}°`);
+    });
+    // LI per day (90°): one dot, drawn below the zero line (down = more left turns).
+    const dot = page.locator('#li-per-day .dot');
+    assert.equal(await dot.count(), 1);
+    assert.ok(Number(await dot.getAttribute('data-li')) < 0, 'LI per day < 0');
+    const y = async (loc) => { const b = await loc.boundingBox(); return b.y + b.height / 2; };
+    assert.ok(await y(dot.locator('circle')) > await y(page.locator('#li-per-day line.zero')), 'the day dot is below 0');
     await screenshot(page, '05-participant');
   });
 
@@ -232,12 +318,20 @@ describe('dashboard', () => {
     const sum = await api.get(`/api/v1/studies/${seed.study.id}/cohorts/${seed.cohortA.id}/summary`);
     // P01, P02 (seeded) and P05 (uploaded above) have analysed recordings.
     assert.deepEqual(sum.participant_summaries.map((p) => p.code).sort(), ['P01', 'P02', 'P05']);
+    // Each participant's LI in the table and as a dot: the value the API reports, and on the
+    // side of 0 its kind of walk leans to (left of the zero line = more left turns).
+    const kindOf = { P01: 'lefty', P02: 'righty', P05: 'righty' };
     for (const p of sum.participant_summaries) {
+      const kind = kindOf[p.code];
       const row = page.locator(`#cohort-participants tr[data-code="${p.code}"]`);
       for (const l of p.levels) {
-        assert.equal(await row.locator(`.li[data-level="${l.level_deg}"]`).innerText(), fmtLI(l.laterality_index), `${p.code} LI at ${l.level_deg}°`);
-        const dot = page.locator(`#cohort-dots .dot[data-code="${p.code}"]`);
-        assert.ok(await dot.count() >= (l.laterality_index === null ? 0 : 1));
+        const level = l.level_deg;
+        assert.equal(await row.locator(`.li[data-level="${level}"]`).innerText(), EXPECTED_LI[kind][level], `${p.code} LI at ${level}°`);
+        const dot = page.locator(`#cohort-dots .dot[data-code="${p.code}"][data-level="${level}"]`);
+        assert.equal(await dot.count(), 1, `${p.code}'s dot at ${level}°`);
+        assert.equal(Number(await dot.getAttribute('data-li')), l.laterality_index, `${p.code}'s dot's LI at ${level}°`);
+        assert.equal(Math.sign(l.laterality_index), kind === 'lefty' ? -1 : 1, `sign of ${p.code}'s LI at ${level}° (API)`);
+        assert.equal(await sideOfZero(dot), kind === 'lefty' ? 'left' : 'right', `${p.code}'s dot at ${level}°`);
       }
     }
     const level90 = sum.levels.find((l) => l.level_deg === 90);
@@ -246,8 +340,8 @@ describe('dashboard', () => {
     const statsRow = page.locator('#cohort-stats tbody tr').first();
     if (level90.wilcoxon) assert.match(await statsRow.locator('.wilcoxon').innerText(), new RegExp(`p = ${fmtP(level90.wilcoxon.p_value).replace(/[.<]/g, '\\$&')}`));
     // Escape every regex metacharacter of the formatted value (a sign, the decimal point).
-    const meanText = fmtLI(level90.mean_li).replace(/[.*+?^${}()|[\]\\]/g, '\\$&');
-    assert.match(await statsRow.locator('.mean-li').innerText(), new RegExp(`^${meanText}`));
+    // Mean of −1/3, +1/3, +1/3.
+    assert.match(await statsRow.locator('.mean-li').innerText(), /^\+0\.11 \[/);
     await screenshot(page, '06-cohort');
 
     // The export buttons download CSV.
@@ -270,9 +364,12 @@ describe('dashboard', () => {
       const text = await rows.nth(i).innerText();
       if (l.mann_whitney) assert.ok(text.includes(`p = ${fmtP(l.mann_whitney.p_value)}`), `${text} has p of ${l.level_deg}°`);
     }
-    // Both cohorts' participants are dots: A as circles, B as squares.
+    // Both cohorts' participants are dots: A as circles, B as squares; P04 (cohort B) leans left.
     assert.ok(await page.locator('#cohort-dots .dot circle').count() >= 1);
-    assert.ok(await page.locator('#cohort-dots .dot rect').count() >= 1);
+    const p04 = page.locator('#cohort-dots .dot[data-code="P04"][data-level="90"]');
+    assert.equal(await p04.locator('rect').count(), 1);
+    assert.equal(await sideOfZero(p04), 'left');
+    assert.equal(await sideOfZero(page.locator('#cohort-dots .dot[data-code="P02"][data-level="90"]')), 'right');
     await screenshot(page, '07-cohort-compare');
   });
 

@@ -123,46 +123,65 @@ export function apiClient(base, token) {
   };
 }
 
-/** Whether this binary has a working `rotometer simulate` (helper "sim" adds it). */
-export function hasSimulate() {
-  try {
-    execFileSync(BIN, ['simulate', '--preset', 'walk', '--print-scenario'], { stdio: 'ignore' });
-    return true;
-  } catch {
-    return false;
-  }
-}
+/**
+ * A short walk whose turns lean LEFT (positive angle = left = counter-clockwise): L90, R90, L180,
+ * R90, L90, R90, L360 (on the spot), R180, L180, each followed by 8 s of walking. Turns alternate
+ * in direction, so each is counted on its own.
+ */
+export const LEFTY_SCENARIO = {
+  name: 'lefty',
+  seed: 1,
+  path: [
+    { kind: 'pause', duration_s: 10 }, { kind: 'walk', duration_s: 12 },
+    ...[90, -90, 180, -90, 90, -90, 360, -180, 180].flatMap((a) => [
+      { kind: 'turn', angle_deg: a, on_spot: Math.abs(a) === 360 }, { kind: 'walk', duration_s: 8 }]),
+    { kind: 'pause', duration_s: 5 },
+  ],
+};
+
+/** The same walk mirrored: every turn the other way, so it leans RIGHT. */
+export const RIGHTY_SCENARIO = {
+  ...LEFTY_SCENARIO,
+  name: 'righty',
+  path: LEFTY_SCENARIO.path.map((p) => (p.kind === 'turn' ? { ...p, angle_deg: -p.angle_deg } : p)),
+};
 
 /**
- * `count` recordings with distinct bytes (the server stores identical bytes once per study),
- * written into `dir`: simulated walks (`rotometer simulate --preset walk --seed N`) where the
- * binary has that command, else the real shared HA_001 recordings (canonical CSV) and leading
- * parts of the longest one (first 80 %, 60 %, … of its rows: real data with other counts).
- * Returns absolute paths.
+ * The simulator's true counts {level: [left, right]} of each kind of recording (what
+ * `rotometer simulate --truth` reports; the same for every seed). Hard-coded so that the tests
+ * do not compare the pages with numbers the pages' own code computed: left and right swapped
+ * anywhere in the dashboard fails them.
  */
-export function recordingFiles(dir, count) {
+export const TRUE_COUNTS = {
+  lefty: { 90: [10, 5], 180: [4, 1], 270: [1, 0], 360: [1, 0] },
+  righty: { 90: [5, 10], 180: [1, 4], 270: [0, 1], 360: [0, 1] },
+  walk: { 90: [10, 10], 180: [4, 4], 270: [2, 2], 360: [1, 1] },
+};
+
+/**
+ * One simulated recording per entry of `kinds` ('lefty', 'righty' or 'walk' = the preset), the
+ * i-th with seed i + 1, so the bytes differ (the server stores identical bytes once per study).
+ * Each comes with the simulator's truth (`--truth`). Returns [{file, kind, truth}] with
+ * absolute paths.
+ */
+export function recordingFiles(dir, kinds) {
   fs.mkdirSync(dir, { recursive: true });
-  if (hasSimulate()) {
-    return Array.from({ length: count }, (_, i) => {
-      const out = path.join(dir, `walk-seed${i + 1}.csv`);
-      execFileSync(BIN, ['simulate', '--preset', 'walk', '--seed', String(i + 1), '--out', out], { stdio: 'ignore' });
-      return out;
-    });
-  }
-  const base = path.join(SHARED, 'mobilised-lab-ha001');
-  const csvs = ['HA_001_Test11_Trial1.csv', 'HA_001_Test5_Trial1.csv', 'HA_001_Test5_Trial2.csv'].map((f) => path.join(base, f));
-  for (const f of csvs) need(f, 'shared recording');
-  const out = [...csvs];
-  const lines = fs.readFileSync(csvs[0], 'utf8').trimEnd().split('\n');
-  for (let k = 1; out.length < count; k++) {
-    const frac = 1 - 0.2 * k;
-    if (frac < 0.2) throw new Error(`only ${out.length} distinct shared recordings, ${count} asked`);
-    const keep = Math.round((lines.length - 1) * frac);
-    const file = path.join(dir, `HA_001_Test11_Trial1-first${Math.round(frac * 100)}pct.csv`);
-    fs.writeFileSync(file, `${lines.slice(0, 1 + keep).join('\n')}\n`);
-    out.push(file);
-  }
-  return out.slice(0, count);
+  return kinds.map((kind, i) => {
+    const seed = String(i + 1);
+    const file = path.join(dir, `${kind}-seed${seed}.csv`);
+    const truthFile = path.join(dir, `${kind}-seed${seed}.truth.json`);
+    const source = kind === 'walk' ? ['--preset', 'walk'] : ['--scenario', scenarioFile(dir, kind)];
+    execFileSync(BIN, ['simulate', ...source, '--seed', seed, '--out', file, '--truth', truthFile], { stdio: 'ignore' });
+    return { file, kind, truth: JSON.parse(fs.readFileSync(truthFile, 'utf8')) };
+  });
+}
+
+function scenarioFile(dir, kind) {
+  const scenario = { lefty: LEFTY_SCENARIO, righty: RIGHTY_SCENARIO }[kind];
+  if (!scenario) throw new Error(`no scenario '${kind}'`);
+  const file = path.join(dir, `${kind}.scenario.json`);
+  fs.writeFileSync(file, JSON.stringify(scenario));
+  return file;
 }
 
 /** Headless Debian Chromium through playwright-core. */

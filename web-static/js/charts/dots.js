@@ -20,8 +20,9 @@ const xOf = (li) => PAD_L + ((li + 1) / 2) * (W - PAD_L - PAD_R);
 const SHAPES = ['circle', 'square'];
 
 /**
- * rows: [{label, groups: [{name, points: [{li, label, href?}], mean, ci: {lower, upper}|null}]}]
- * Returns an <svg>. Each dot has a <title> "code: LI" (hover/tap) and data attributes for tests.
+ * rows: [{label, level?, groups: [{name, points: [{li, label, href?}], mean, ci: {lower, upper}|null}]}]
+ * Returns an <svg>. Each dot has a <title> "code: LI" (hover/tap) and data attributes for tests
+ * (code, li, level); the line at LI = 0 has the class `zero`.
  */
 export function dotPlot(rows, { title = 'Laterality index per participant' } = {}) {
   const pal = palette();
@@ -37,7 +38,7 @@ export function dotPlot(rows, { title = 'Laterality index per participant' } = {
   svg.appendChild(h('rect', { x: xOf(0), y: plotTop, width: xOf(1) - xOf(0), height: plotBottom - plotTop, fill: pal.rightTint }));
   // Grid and axis.
   for (const v of [-1, -0.5, 0, 0.5, 1]) {
-    svg.appendChild(h('line', { x1: xOf(v), x2: xOf(v), y1: plotTop, y2: plotBottom, stroke: v === 0 ? pal.fg : '#c4cbd3', 'stroke-width': v === 0 ? 1.5 : 1, 'stroke-dasharray': v === 0 ? null : '3 3' }));
+    svg.appendChild(h('line', { class: v === 0 ? 'zero' : null, x1: xOf(v), x2: xOf(v), y1: plotTop, y2: plotBottom, stroke: v === 0 ? pal.fg : '#c4cbd3', 'stroke-width': v === 0 ? 1.5 : 1, 'stroke-dasharray': v === 0 ? null : '3 3' }));
     svg.appendChild(h('text', { x: xOf(v), y: plotBottom + 15, 'text-anchor': 'middle', 'font-size': 12, fill: pal.fg }, v === 0 ? '0' : v > 0 ? `+${v}` : `${v}`));
   }
   svg.appendChild(h('text', { x: xOf(-1), y: plotBottom + 34, 'font-size': 13, 'font-weight': 700, fill: pal.left }, '◀ more LEFT turns (LI < 0)'));
@@ -93,7 +94,7 @@ export function dotPlot(rows, { title = 'Laterality index per participant' } = {
         placed.push({ x, k });
         const dy = (k % 2 === 0 ? -1 : 1) * Math.ceil(k / 2) * 7;
         const node = marker(shape, x, yc - 2 + dy, 5.5, '#2b333d');
-        const dot = h('g', { class: 'dot', dataset: { code: p.label, li: p.li } }, h('title', {}, `${p.label}: LI ${fmtLI(p.li)}`), node);
+        const dot = h('g', { class: 'dot', dataset: { code: p.label, li: p.li, level: row.level } }, h('title', {}, `${p.label}: LI ${fmtLI(p.li)}`), node);
         svg.appendChild(p.href ? svgLink(p.href, dot) : dot);
       }
     });
@@ -148,7 +149,7 @@ export function liPerDayPlot(points, { level }) {
   svg.appendChild(h('rect', { x: L, y: yOf(1), width: Wd - L - R, height: yOf(0) - yOf(1), fill: pal.rightTint }));
   svg.appendChild(h('rect', { x: L, y: yOf(0), width: Wd - L - R, height: yOf(-1) - yOf(0), fill: pal.leftTint }));
   for (const v of [-1, -0.5, 0, 0.5, 1]) {
-    svg.appendChild(h('line', { x1: L, x2: Wd - R, y1: yOf(v), y2: yOf(v), stroke: v === 0 ? pal.fg : '#c4cbd3', 'stroke-dasharray': v === 0 ? null : '3 3' }));
+    svg.appendChild(h('line', { class: v === 0 ? 'zero' : null, x1: L, x2: Wd - R, y1: yOf(v), y2: yOf(v), stroke: v === 0 ? pal.fg : '#c4cbd3', 'stroke-dasharray': v === 0 ? null : '3 3' }));
     svg.appendChild(h('text', { x: L - 6, y: yOf(v) + 4, 'text-anchor': 'end', 'font-size': 12, fill: pal.fg }, v > 0 ? `+${v}` : `${v}`));
   }
   svg.appendChild(h('text', { x: L + 6, y: yOf(1) + 14, 'font-size': 12, 'font-weight': 700, fill: pal.right }, '▲ more RIGHT turns'));

@@ -58,7 +58,7 @@ export async function render(el, ctx) {
       const lb = sumB.levels.find((x) => x.level_deg === l.level_deg);
       groups.push({ name: other.name, points: pointsOf(sumB, l.level_deg), mean: lb?.mean_li ?? null, ci: lb?.mean_li_ci ?? null });
     }
-    return { label: `${l.level_deg}°`, groups };
+    return { label: `${l.level_deg}°`, level: l.level_deg, groups };
   });
   const plot = sum.participants
     ? h('figure', { class: 'chart-box', id: 'cohort-dots', style: { margin: '0.6rem 0' } },

@@ -118,7 +118,12 @@ export async function render(el, ctx) {
     mount(item.status, badge('uploading', 'run'));
     let res;
     try {
-      res = await uploadFile('PUT', url, file, { onProgress: (loaded, total) => setBar(item.up, total ? loaded / total : 0) });
+      res = await uploadFile('PUT', url, file, {
+        onProgress: (loaded, total) => {
+          setBar(item.up, total ? loaded / total : 0);
+          item.row.dataset.uploadedBytes = loaded; // what the browser reported sending
+        },
+      });
     } catch (e) {
       item.up.classList.add('failed');
       mount(item.status, badge('rejected', 'err'), ' ', h('span', { class: 'upload-error' }, e.detail || e.message),

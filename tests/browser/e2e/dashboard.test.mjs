@@ -529,6 +529,36 @@ describe('dashboard', () => {
     await screenshot(page, '08b-devices-session');
   });
 
+  test('leaving the devices page during a calibration job stops following it and stays away', async () => {
+    const session = path.join(tmp, 'session-BELT-001-seed9.csv');
+    execFileSync(BIN, ['simulate', '--seed', '9', '--out', path.join(tmp, 'unused9.csv'), '--calibration-session-out', session, '--session-device-id', 'BELT-001'], { stdio: 'ignore' });
+    // The job shows as running for as long as the page is on the devices page.
+    const jobUrl = /\/api\/v1\/jobs\/[^/?]+$/;
+    const fakeRunning = async (route) => {
+      const id = new URL(route.request().url()).pathname.split('/').pop();
+      await route.fulfill({ json: { id, kind: 'calibrate', state: 'running', progress: 0.5, attempts: 1, max_attempts: 5 } });
+    };
+    await page.route(jobUrl, fakeRunning);
+    await page.goto(`${server.url}/#/s/${seed.study.id}/devices?device=${seed.device.id}`);
+    await page.waitForSelector('#calibration-file');
+    await page.setInputFiles('#calibration-file', session);
+    await page.click('#calibration-submit');
+    await page.locator('#calibration-message .badge', { hasText: 'running' }).waitFor();
+    const jobId = await page.locator('#calibration-message .mono').innerText();
+    await page.click('#nav >> text=Overview');
+    await page.waitForSelector('[data-page="overview"] h1');
+    let polls = 0;
+    const count = (r) => { if (new URL(r.url()).pathname === `/api/v1/jobs/${jobId}`) polls += 1; };
+    page.on('request', count);
+    await page.unroute(jobUrl, fakeRunning);
+    const job = await api.waitJob(jobId);
+    assert.equal(job.state, 'succeeded', job.error);
+    await page.waitForTimeout(1500);
+    page.off('request', count);
+    assert.equal(new URL(page.url()).hash, `#/s/${seed.study.id}`, 'still on the overview');
+    assert.ok(polls <= 1, `${polls} polls of the job after the page was left`);
+  });
+
   test('no script error on any page, and no failed request but the provoked ones', () => {
     assert.deepEqual(pageErrors, []);
     // The bad token (401 on /me) and the broken file (422 on its upload), nothing else.

@@ -109,6 +109,12 @@ function calibrationUpload(d, ctx) {
   const jobBar = progressBar(0, 'job');
   const msg = h('div', { id: 'calibration-message', 'aria-live': 'polite' });
   const submit = h('button', { type: 'submit', class: 'primary', id: 'calibration-submit' }, 'Upload');
+  // Leaving the page stops following the job (it runs on anyway) and any navigation back here.
+  const leave = new AbortController();
+  ctx.onCleanup(() => leave.abort());
+  const showLater = (profileId) => setTimeout(() => {
+    if (!ctx.stale()) location.hash = link('s', d.study_id, 'devices', { device: d.id, profile: profileId });
+  }, 400);
   const form = h('form', {
     class: 'panel',
     onsubmit: async (ev) => {
@@ -134,11 +140,12 @@ function calibrationUpload(d, ctx) {
         const { profile, job } = res.body;
         if (profile) {
           mount(msg, notice('ok', `Profile v${profile.version} stored (${profile.id}).`));
-          setTimeout(() => { location.hash = link('s', d.study_id, 'devices', { device: d.id, profile: profile.id }); }, 400);
+          showLater(profile.id);
           return;
         }
         mount(msg, h('p', {}, 'Calibration job ', h('span', { class: 'mono' }, job.id), ' ', jobStateBadge(job.state)));
         const done = await waitForJob(job.id, {
+          signal: leave.signal,
           onUpdate: (j) => {
             if (ctx.stale()) return;
             setBar(jobBar, j.state === 'succeeded' ? 1 : j.progress || 0);
@@ -147,11 +154,12 @@ function calibrationUpload(d, ctx) {
         });
         if (done.state === 'succeeded') {
           mount(msg, notice('ok', 'Calibration computed: profile ', h('span', { class: 'mono' }, done.calibration_profile_id || ''), ' stored.'));
-          setTimeout(() => { location.hash = link('s', d.study_id, 'devices', { device: d.id, profile: done.calibration_profile_id || '' }); }, 400);
+          showLater(done.calibration_profile_id || '');
         } else {
           mount(msg, notice('error', `Calibration failed: ${done.error || done.state}`));
         }
       } catch (e) {
+        if (ctx.stale()) return;
         const text = e instanceof ApiError && e.status === 501
           ? `This server cannot compute profiles from sessions yet: ${e.detail}`
           : e.message;

@@ -253,6 +253,50 @@ describe('dashboard', () => {
     await checkRecordingPage(seed.recordings[0].id, 'lefty');
   });
 
+  test('panning the heading chart at an edge shifts the window and keeps its width', async () => {
+    // Still on P01's recording. The note under the chart says which range is shown.
+    const shown = async () => {
+      const m = /Showing (\d+):(\d\d):(\d\d)–(\d+):(\d\d):(\d\d)/.exec(await page.locator('#decimation-note').innerText());
+      return [Number(m[1]) * 3600 + Number(m[2]) * 60 + Number(m[3]), Number(m[4]) * 3600 + Number(m[5]) * 60 + Number(m[6])];
+    };
+    // The note is rewritten in the animation frame after a zoom.
+    const step = async (button) => {
+      await page.click(`button[aria-label="${button}"]`);
+      await page.evaluate(() => new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res))));
+    };
+    const [, end] = await shown();
+    await step('Zoom in');
+    for (let i = 0; i < 3; i++) await step('Earlier');
+    const [a, b] = await shown();
+    assert.equal(a, 0, 'at the start');
+    assert.ok(Math.abs(b - end / 2) <= 1, `half the recording still shown after panning past the start: ${a}–${b} of ${end} s`);
+    for (let i = 0; i < 4; i++) await step('Later');
+    const [c, d] = await shown();
+    assert.equal(d, end, 'at the end');
+    assert.ok(Math.abs(d - c - end / 2) <= 1, `half the recording still shown after panning past the end: ${c}–${d}`);
+    // The module itself: a range past either end keeps its width.
+    const r = await page.evaluate(async () => {
+      const { headingChart } = await import('/js/charts/heading.js');
+      const box = document.createElement('div');
+      box.style.width = '800px';
+      document.body.appendChild(box);
+      const frame = () => new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res)));
+      const deg = Float64Array.from({ length: 501 }, (_, i) => Math.sin(i / 20) * 90);
+      const chart = headingChart(box, { heading: { t0_s: 0, rate_hz: 5, deg }, turns: [], segments: [], levels: new Set([90]) });
+      await frame();
+      const out = [];
+      for (const [lo, hi] of [[-10, 10], [90, 110], [20, 40], [-50, 500]]) {
+        chart.zoom(lo, hi);
+        await frame();
+        out.push(chart.range());
+      }
+      chart.destroy();
+      box.remove();
+      return out;
+    });
+    assert.deepEqual(r, [[0, 20], [80, 100], [20, 40], [0, 100]]);
+  });
+
   test('left and right have one colour each, the same on every page, with 4.5:1 contrast', async () => {
     const colours = async () => page.evaluate(() => {
       const cs = getComputedStyle(document.documentElement);

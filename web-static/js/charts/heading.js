@@ -251,15 +251,14 @@ export function headingChart(container, { heading, turns, segments, levels, onRa
   u = new uPlot(opts, decimated(t0, tEnd), container);
   u.setScale('x', { min: t0, max: tEnd });
 
+  // Shows [min, max] with its width kept (at least MIN_SPAN_S, at most the whole recording): a
+  // range reaching past either end is shifted back inside [t0, tEnd], so panning at an edge
+  // stops there instead of shrinking the window.
   const zoom = (min, max) => {
-    const lo = Math.max(t0, Math.min(min, max));
-    const hi = Math.min(tEnd, Math.max(min, max));
-    if (hi - lo < MIN_SPAN_S) {
-      const c = (lo + hi) / 2;
-      u.setScale('x', { min: Math.max(t0, c - MIN_SPAN_S / 2), max: Math.min(tEnd, c + MIN_SPAN_S / 2) });
-    } else {
-      u.setScale('x', { min: lo, max: hi });
-    }
+    const span = Math.min(tEnd - t0, Math.max(MIN_SPAN_S, Math.abs(max - min)));
+    const centre = (min + max) / 2;
+    const lo = Math.max(t0, Math.min(tEnd - span, centre - span / 2));
+    u.setScale('x', { min: lo, max: lo + span });
   };
   const reset = () => u.setScale('x', { min: t0, max: tEnd });
   u.over.addEventListener('dblclick', reset);

@@ -2,7 +2,7 @@
 
 import { clearToken, getToken, setUnauthorizedHandler } from './api.js';
 import { h, mount, notice } from './dom.js';
-import { link, parseHash } from './router.js';
+import { NEXT_KEY, link, parseHash, returnTarget } from './router.js';
 import * as signin from './pages/signin.js';
 import * as studies from './pages/studies.js';
 import * as overview from './pages/overview.js';
@@ -23,14 +23,22 @@ let cleanup = null;
 /** Counts renders so that a slow page that finishes after the user moved on draws nothing. */
 let generation = 0;
 
-function signOut(message) {
-  clearToken();
-  sessionStorage.setItem('rotometer.signin-message', message || '');
+/** To the sign-in page; `comeBack` keeps the current page to return to after sign-in. */
+function toSignin(comeBack) {
+  const next = comeBack ? returnTarget(location.hash) : null;
+  if (next) sessionStorage.setItem(NEXT_KEY, next);
+  else sessionStorage.removeItem(NEXT_KEY);
   location.hash = '#/signin';
 }
 
+function signOut(message, comeBack = false) {
+  clearToken();
+  sessionStorage.setItem('rotometer.signin-message', message || '');
+  toSignin(comeBack);
+}
+
 setUnauthorizedHandler((err) => {
-  if (location.hash !== '#/signin') signOut(`Your token was not accepted any more (${err.detail || err.title}). Sign in again.`);
+  if (location.hash !== '#/signin') signOut(`Your token was not accepted any more (${err.detail || err.title}). Sign in again.`, true);
 });
 
 function renderNav(route) {
@@ -61,7 +69,7 @@ async function render() {
   const gen = ++generation;
   let route = parseHash(location.hash);
   if (!getToken() && route.page !== 'signin') {
-    location.hash = '#/signin';
+    toSignin(true);
     return;
   }
   if (route.page === 'home') {

@@ -40,6 +40,19 @@ export function parseHash(hash) {
   return { page: 'notfound', params: {}, query };
 }
 
+/** sessionStorage key of the page asked for before sign-in, where sign-in returns to. */
+export const NEXT_KEY = 'rotometer.next';
+
+/**
+ * Where to go after sign-in: `hash` when it is one of the dashboard's own pages (a hash route
+ * other than sign-in), else null. Anything else (another origin, a path, junk) is ignored.
+ */
+export function returnTarget(hash) {
+  if (typeof hash !== 'string' || !hash.startsWith('#/')) return null;
+  const { page } = parseHash(hash);
+  return ['signin', 'home', 'notfound'].includes(page) ? null : hash;
+}
+
 /** Builds a hash link: link('s', study, 'r', rec) → "#/s/st_1/r/re_2". */
 export function link(...parts) {
   let query = '';

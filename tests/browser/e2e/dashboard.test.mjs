@@ -603,6 +603,26 @@ describe('dashboard', () => {
     assert.ok(polls <= 1, `${polls} polls of the job after the page was left`);
   });
 
+  test('a deep link opened without a token comes back after sign-in', async () => {
+    const ctx2 = await browser.newContext({ viewport: LAPTOP });
+    try {
+      const p2 = await ctx2.newPage();
+      p2.setDefaultTimeout(UI_TIMEOUT_MS);
+      const hash = `#/s/${seed.study.id}/r/${seed.recordings[1].id}`;
+      await p2.goto(`${server.url}/${hash}`);
+      await p2.waitForSelector('#token');
+      assert.equal(new URL(p2.url()).hash, '#/signin');
+      await p2.fill('#token', server.token);
+      await p2.click('#signin-submit');
+      await p2.waitForSelector('[data-page="recording"]');
+      assert.equal(new URL(p2.url()).hash, hash);
+      // P02's recording leans right.
+      assert.equal(await p2.locator('#counts-table tr[data-level="90"] .li').innerText(), '+0.33');
+    } finally {
+      await ctx2.close();
+    }
+  });
+
   test('no script error on any page, and no failed request but the provoked ones', () => {
     assert.deepEqual(pageErrors, []);
     // The bad token (401 on /me) and the broken file (422 on its upload), nothing else.

@@ -3,7 +3,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { fmtClock, fmtDuration, fmtLI, fmtP, lateralityIndex, liLean, dateOf, fmtBytes } from '../../../web-static/js/format.js';
 import { toCsv } from '../../../web-static/js/csv.js';
-import { parseHash, link } from '../../../web-static/js/router.js';
+import { parseHash, link, returnTarget } from '../../../web-static/js/router.js';
 
 test('laterality index follows the core: (R − L)/(R + L), LI < 0 = more left', () => {
   assert.equal(lateralityIndex(3, 1), -0.5);
@@ -47,4 +47,12 @@ test('hash routes round-trip', () => {
   assert.equal(parseHash('#/s/st_1/r/re_1').params.recording, 're_1');
   assert.equal(parseHash('').page, 'home');
   assert.equal(parseHash('#/nope/x/y').page, 'notfound');
+});
+
+test('sign-in returns only to the dashboard’s own pages', () => {
+  assert.equal(returnTarget('#/s/st_1/r/re_2?result=rs_3'), '#/s/st_1/r/re_2?result=rs_3');
+  assert.equal(returnTarget('#/studies'), '#/studies');
+  for (const bad of ['#/signin', '', '#', '#/', '#/nope', 'https://evil.example/#/studies', '//evil.example', 'javascript:alert(1)', null, undefined]) {
+    assert.equal(returnTarget(bad), null, String(bad));
+  }
 });

@@ -3,6 +3,7 @@
 
 import { ApiError, get, setToken } from '../api.js';
 import { h, mount, notice } from '../dom.js';
+import { NEXT_KEY, returnTarget } from '../router.js';
 
 export async function render(el) {
   const pending = sessionStorage.getItem('rotometer.signin-message');
@@ -29,7 +30,10 @@ export async function render(el) {
         setToken(token);
         const studies = me.roles?.length ?? 0;
         mount(msg, notice('ok', `Signed in${me.server_admin ? ' as server admin' : ''} (${studies} study role${studies === 1 ? '' : 's'}).`));
-        location.hash = '#/studies?from=signin';
+        // Back to the page asked for before sign-in (a deep link), else the studies.
+        const next = returnTarget(sessionStorage.getItem(NEXT_KEY));
+        sessionStorage.removeItem(NEXT_KEY);
+        location.hash = next || '#/studies?from=signin';
       } catch (e) {
         const reason = e instanceof ApiError && e.status === 401
           ? [h('strong', {}, 'This token was not accepted. '),

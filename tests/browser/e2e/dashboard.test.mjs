@@ -603,6 +603,66 @@ describe('dashboard', () => {
     assert.ok(polls <= 1, `${polls} polls of the job after the page was left`);
   });
 
+  test('files still queued when the upload page is left are uploaded in the background', async () => {
+    const p7 = await api.post(`/api/v1/studies/${seed.study.id}/participants`, { code: 'P07' });
+    const files = [21, 22, 23].map((n) => {
+      const f = path.join(tmp, `bg-walk-seed${n}.csv`);
+      execFileSync(BIN, ['simulate', '--preset', 'walk', '--seed', String(n), '--duration-s', '30', '--out', f], { stdio: 'ignore' });
+      return f;
+    });
+    // The uploads are held at the network until the test lets them go, so the page is left
+    // while the first is in flight and the other two are still queued.
+    let release;
+    const gate = new Promise((r) => { release = r; });
+    let held = 0;
+    const hold = async (route) => {
+      if (route.request().method() !== 'PUT') return route.continue();
+      held += 1;
+      await gate;
+      return route.continue().catch(() => {}); // the route may be gone when the test failed
+    };
+    const uploads = /\/api\/v1\/studies\/[^/]+\/participants\/[^/]+\/recordings/;
+    await page.route(uploads, hold);
+    const closingAsks = () => page.evaluate(() => {
+      const e = new Event('beforeunload', { cancelable: true });
+      window.dispatchEvent(e);
+      return e.defaultPrevented;
+    });
+    try {
+      await page.goto(`${server.url}/#/s/${seed.study.id}/upload`);
+      await page.waitForSelector(`#upload-participant option[value="${p7.id}"]`, { state: 'attached' });
+      await page.selectOption('#upload-participant', p7.id);
+      await page.setInputFiles('#upload-files', files);
+      await page.waitForFunction(() => document.querySelectorAll('#upload-list tr[data-file^="bg-walk"]').length === 3);
+      for (let t = Date.now(); held < 1 && Date.now() - t < UI_TIMEOUT_MS;) await page.waitForTimeout(50);
+      assert.equal(held, 1, 'the first upload is in flight');
+      assert.equal(await closingAsks(), true, 'closing the tab asks first while files are unsent');
+      await page.click('#nav >> text=Overview');
+      await page.waitForSelector('[data-page="overview"] h1');
+      release();
+      let items = [];
+      for (let t = Date.now(); items.length < 3 && Date.now() - t < 30000; await page.waitForTimeout(200)) {
+        items = (await api.get(`/api/v1/studies/${seed.study.id}/recordings?participant=${p7.id}`)).items;
+      }
+      assert.deepEqual(items.map((r) => r.file_name).sort(), files.map((f) => path.basename(f)));
+      await page.waitForFunction(() => {
+        const e = new Event('beforeunload', { cancelable: true });
+        window.dispatchEvent(e);
+        return !e.defaultPrevented;
+      });
+      // Back on the upload page the rows are there, with their jobs' outcome.
+      await page.click('#nav >> text=Upload');
+      for (const f of files) {
+        const row = `#upload-list tr[data-file="${path.basename(f)}"]`;
+        await page.waitForSelector(`${row}[data-state]`);
+        assert.equal(await page.locator(row).getAttribute('data-state'), 'succeeded');
+      }
+    } finally {
+      release();
+      await page.unroute(uploads, hold);
+    }
+  });
+
   test('a deep link opened without a token comes back after sign-in', async () => {
     const ctx2 = await browser.newContext({ viewport: LAPTOP });
     try {

@@ -21,6 +21,22 @@ const METHODS = [
   ['mag', 'magnetometer heading only'],
 ];
 
+/**
+ * This tab's uploads per study: {rows, queue, busy}. They go on when the page is left (only
+ * closing or reloading the tab stops them), and coming back shows their rows again.
+ */
+const sessions = new Map();
+/** Files queued or being sent, in every study. */
+let unsent = 0;
+
+// Closing or reloading the tab would drop the files not sent yet: the browser asks first.
+window.addEventListener('beforeunload', (e) => {
+  if (unsent > 0) {
+    e.preventDefault();
+    e.returnValue = '';
+  }
+});
+
 export async function render(el, ctx) {
   const studyId = ctx.params.study;
   const { study, participants, devices, cohortById, participantById } = await loadStudy(studyId);
@@ -39,7 +55,9 @@ export async function render(el, ctx) {
   const mSel = h('select', { id: 'upload-method' }, METHODS.map(([v, label]) => h('option', { value: v }, label)));
 
   const input = h('input', { type: 'file', id: 'upload-files', multiple: true, accept: ACCEPT, class: 'visually-hidden' });
-  const rows = h('tbody', {});
+  if (!sessions.has(studyId)) sessions.set(studyId, { rows: h('tbody', {}), queue: [], busy: false });
+  const session = sessions.get(studyId);
+  const { rows } = session;
   const list = h('div', { class: 'table-wrap' }, h('table', { class: 'filelist', id: 'upload-list' },
     h('thead', {}, h('tr', {}, ['File', 'Size', 'Upload', 'Analysis', 'Status'].map((t) => h('th', { scope: 'col' }, t)))), rows));
   const drop = h('div', { class: 'dropzone', id: 'dropzone' },
@@ -62,13 +80,6 @@ export async function render(el, ctx) {
 
   // Files go up one at a time (the server streams each to disk; two at once would only split
   // the bandwidth), while the analysis jobs of earlier files already run.
-  const queue = [];
-  let busy = false;
-  let stopped = false;
-  ctx.onCleanup(() => {
-    stopped = true;
-  });
-
   function enqueue(files) {
     for (const file of files) {
       const item = makeRow(file, {
@@ -77,19 +88,24 @@ export async function render(el, ctx) {
         method: mSel.value,
       });
       rows.appendChild(item.row);
-      queue.push(item);
+      session.queue.push(item);
+      unsent += 1;
     }
     pump();
   }
 
   async function pump() {
-    if (busy) return;
-    busy = true;
-    while (queue.length && !stopped) {
-      const item = queue.shift();
-      await send(item);
+    if (session.busy) return;
+    session.busy = true;
+    while (session.queue.length) {
+      const item = session.queue.shift();
+      try {
+        await send(item);
+      } finally {
+        unsent -= 1;
+      }
     }
-    busy = false;
+    session.busy = false;
   }
 
   function makeRow(file, opts) {
@@ -152,12 +168,10 @@ export async function render(el, ctx) {
     // Follow the job without blocking the next upload.
     waitForJob(job.id, {
       onUpdate: (j) => {
-        if (stopped) return;
         setBar(item.job, j.state === 'succeeded' ? 1 : j.progress || 0);
         mount(item.status, jobStateBadge(j.state), j.state === 'running' ? ` ${Math.round((j.progress || 0) * 100)} %` : '');
       },
     }).then((j) => {
-      if (stopped) return;
       item.row.dataset.state = j.state;
       if (j.state === 'succeeded') {
         const c = j.result?.counts?.['90'];
@@ -169,7 +183,7 @@ export async function render(el, ctx) {
         mount(item.status, jobStateBadge(j.state), ' ', h('span', { class: 'job-error' }, j.error || 'the analysis failed'), ' ', recLink);
       }
     }).catch((e) => {
-      if (!stopped) mount(item.status, badge('unknown', 'err'), ` ${e.message}`);
+      mount(item.status, badge('unknown', 'err'), ` ${e.message}`);
     });
   }
 
@@ -180,7 +194,8 @@ export async function render(el, ctx) {
         h('label', {}, 'Participant', pSel),
         h('label', {}, 'Device', dSel),
         h('label', {}, 'Orientation method', mSel)),
-      h('p', { class: 'muted small' }, 'The choice applies to the files dropped next. The same bytes uploaded twice are stored once: the second upload shows the existing recording.')),
+      h('p', { class: 'muted small' }, 'The choice applies to the files dropped next. The same bytes uploaded twice are stored once: the second upload shows the existing recording. ',
+        'Uploads go on while you look at other pages of this tab (their rows are here when you come back); closing or reloading the tab stops them.')),
     drop,
     list);
 }

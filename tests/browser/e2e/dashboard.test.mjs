@@ -663,6 +663,43 @@ describe('dashboard', () => {
     }
   });
 
+  /**
+   * Routes the overview's job lists: while `held.active`, one queued job that failed twice;
+   * always one job that failed on bad input. Returns the route's undo.
+   */
+  async function fakeJobLists(held) {
+    const retrying = { id: 'jb_retrying', kind: 'analyze', state: 'queued', progress: 0, attempts: 2, max_attempts: 5, error: 'database is locked', recording_id: seed.recordings[0].id };
+    const failed = { id: 'jb_failed', kind: 'analyze', state: 'failed', progress: 0, attempts: 1, max_attempts: 5, error: 'invalid recording: line 3', recording_id: seed.recordings[1].id };
+    const page1 = (items) => ({ items, limit: 1000, offset: 0, next_offset: null });
+    const handler = async (route) => {
+      const state = new URL(route.request().url()).searchParams.get('state');
+      if (state === 'queued') return route.fulfill({ json: page1(held.active ? [retrying] : []) });
+      if (state === 'failed') return route.fulfill({ json: page1([failed]) });
+      return route.continue();
+    };
+    const jobLists = /\/api\/v1\/studies\/[^/]+\/jobs\?/;
+    await page.route(jobLists, handler);
+    return () => page.unroute(jobLists, handler);
+  }
+
+  test('overview: a retrying job shows its error and attempts; a failed one no "of max"', async () => {
+    const undo = await fakeJobLists({ active: true });
+    try {
+      await page.goto(`${server.url}/#/s/${seed.study.id}`);
+      const active = page.locator('#jobs-active tbody tr');
+      await active.first().waitFor();
+      const a = await active.first().innerText();
+      assert.match(a, /queued\s+retrying/);
+      assert.match(a, /2\/5/);
+      assert.match(a, /database is locked/);
+      const f = await page.locator('#jobs-failed tbody tr').first().innerText();
+      assert.match(f, /1 \(not retried\)/);
+      assert.doesNotMatch(f, /1\/5/);
+    } finally {
+      await undo();
+    }
+  });
+
   test('a deep link opened without a token comes back after sign-in', async () => {
     const ctx2 = await browser.newContext({ viewport: LAPTOP });
     try {

@@ -7,6 +7,7 @@ import { PARALLEL_REQUESTS, jobsIn, latestResult, loadStudy, mapLimit, recording
 import { fmtBytes, fmtDuration, fmtHours, fmtInstant, fmtInt } from '../format.js';
 import { deviceWarnings, groupByKind, recordingWarnings, SHORT_WALKING_S } from '../quality.js';
 import { link } from '../router.js';
+import { attemptsText, isRetrying } from '../jobs.js';
 
 /** How often the jobs panel refreshes while jobs are queued or running, ms. */
 const JOB_POLL_MS = 2000;
@@ -87,8 +88,10 @@ export async function render(el, ctx) {
             { label: 'Job', cell: (j) => h('span', { class: 'mono' }, j.id) },
             { label: 'Kind', cell: (j) => j.kind },
             { label: 'Input', cell: target },
-            { label: 'State', cell: (j) => jobStateBadge(j.state) },
+            { label: 'State', cell: (j) => [jobStateBadge(j.state), isRetrying(j) ? [' ', badge('retrying', 'warn')] : null] },
             { label: 'Progress', cell: (j) => progressBar(j.progress, 'job') },
+            { label: 'Attempts', class: 'num', cell: (j) => (j.attempts ? attemptsText(j) : '') },
+            { label: 'Last error', cell: (j) => (j.error ? h('span', { class: 'job-error' }, j.error) : '') },
           ], active, { id: 'jobs-active' }))
         : h('p', { class: 'muted' }, 'No job is queued or running.'),
       h('h3', {}, `Failed (${failed.length})`),
@@ -97,7 +100,7 @@ export async function render(el, ctx) {
             { label: 'Job', cell: (j) => h('span', { class: 'mono' }, j.id) },
             { label: 'Input', cell: target },
             { label: 'State', cell: (j) => jobStateBadge(j.state) },
-            { label: 'Attempts', class: 'num', cell: (j) => `${j.attempts}/${j.max_attempts}` },
+            { label: 'Attempts', class: 'num', cell: attemptsText },
             { label: 'Error', cell: (j) => h('span', { class: 'job-error' }, j.error || '(no message)') },
           ], failed, { id: 'jobs-failed' }))
         : h('p', { class: 'muted' }, 'No failed job.'));

@@ -8,6 +8,7 @@ import { loadStudy } from '../data.js';
 import { fmtBytes, fmtLI } from '../format.js';
 import { link } from '../router.js';
 import { jobStateBadge, progressBar } from './overview.js';
+import { isRetrying, retryText } from '../jobs.js';
 
 /** File name endings the server reads (by content, these names only help the picker). */
 export const ACCEPT = '.csv,.gz,.zst,.cwa,.CWA';
@@ -169,7 +170,8 @@ export async function render(el, ctx) {
     waitForJob(job.id, {
       onUpdate: (j) => {
         setBar(item.job, j.state === 'succeeded' ? 1 : j.progress || 0);
-        mount(item.status, jobStateBadge(j.state), j.state === 'running' ? ` ${Math.round((j.progress || 0) * 100)} %` : '');
+        mount(item.status, jobStateBadge(j.state), j.state === 'running' ? ` ${Math.round((j.progress || 0) * 100)} %` : '',
+          isRetrying(j) ? [' ', badge('retrying', 'warn'), ' ', h('span', { class: 'job-error' }, retryText(j))] : null);
       },
     }).then((j) => {
       item.row.dataset.state = j.state;

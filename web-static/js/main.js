@@ -57,7 +57,9 @@ function renderNav(route) {
     : null);
 }
 
-async function render() {
+/** Renders the page of the current hash; `quiet` (a page reloading its data) keeps the old
+ * view and the scroll position until the new one is ready instead of showing "Loading…". */
+async function render({ quiet = false } = {}) {
   if (cleanup) {
     try {
       cleanup();
@@ -82,7 +84,7 @@ async function render() {
     return;
   }
   const page = PAGES[route.page];
-  mount(main, h('p', { class: 'muted', 'aria-busy': 'true' }, 'Loading…'));
+  if (!quiet) mount(main, h('p', { class: 'muted', 'aria-busy': 'true' }, 'Loading…'));
   const view = h('div', { class: 'page', 'data-page': route.page });
   try {
     const ctx = {
@@ -90,6 +92,10 @@ async function render() {
       query: route.query,
       /** True once the user navigated away: long tasks stop updating the page. */
       stale: () => gen !== generation,
+      /** Renders this page again with fresh data, quietly. */
+      reload: () => {
+        if (gen === generation) render({ quiet: true });
+      },
       onCleanup: (fn) => {
         const prev = cleanup;
         cleanup = () => {
@@ -100,7 +106,9 @@ async function render() {
     };
     await page.render(view, ctx);
     if (gen !== generation) return;
+    const y = window.scrollY;
     mount(main, view);
+    if (quiet) window.scrollTo(0, y);
     document.title = `${view.querySelector('h1')?.textContent || 'rotometer'} · rotometer`;
   } catch (e) {
     if (gen !== generation) return;
@@ -110,5 +118,5 @@ async function render() {
   }
 }
 
-window.addEventListener('hashchange', render);
+window.addEventListener('hashchange', () => render());
 render();

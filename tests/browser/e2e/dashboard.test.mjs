@@ -700,6 +700,28 @@ describe('dashboard', () => {
     }
   });
 
+  test('overview: the study data is loaded again when a job leaves the active list', async () => {
+    const held = { active: true };
+    const undo = await fakeJobLists(held);
+    try {
+      await page.goto(`${server.url}/#/s/${seed.study.id}`);
+      await page.locator('#jobs-active tbody tr').first().waitFor();
+      // A recording arrives (another tab, another user); the overview learns of it when the
+      // set of active jobs shrinks.
+      const before = Number(await page.locator('[data-card="recordings"] .num').innerText());
+      const p8 = await api.post(`/api/v1/studies/${seed.study.id}/participants`, { code: 'P08' });
+      const file = path.join(tmp, 'walk-seed31.csv');
+      execFileSync(BIN, ['simulate', '--preset', 'walk', '--seed', '31', '--duration-s', '30', '--out', file], { stdio: 'ignore' });
+      const res = await api.upload(seed.study.id, p8.id, file);
+      assert.equal((await api.waitJob(res.body.job.id)).state, 'succeeded');
+      held.active = false;
+      await page.waitForFunction((n) => Number(document.querySelector('[data-card="recordings"] .num')?.textContent) === n, before + 1, { timeout: 10000 });
+      await page.locator('#recordings-table').getByText('walk-seed31.csv').waitFor();
+    } finally {
+      await undo();
+    }
+  });
+
   test('a deep link opened without a token comes back after sign-in', async () => {
     const ctx2 = await browser.newContext({ viewport: LAPTOP });
     try {

@@ -104,14 +104,21 @@ export async function render(el, ctx) {
             { label: 'Error', cell: (j) => h('span', { class: 'job-error' }, j.error || '(no message)') },
           ], failed, { id: 'jobs-failed' }))
         : h('p', { class: 'muted' }, 'No failed job.'));
-    return active.length;
+    return new Set(active.map((j) => j.id));
   }
-  await refreshJobs();
+  let activeIds = await refreshJobs();
   let timer = null;
   const poll = async () => {
     if (ctx.stale()) return;
     try {
-      await refreshJobs();
+      const now = await refreshJobs();
+      // A job that left queued/running added a result or a profile (or failed): the cards,
+      // cohorts, recordings and warnings are stale, so the page loads its data again.
+      if ([...activeIds].some((id) => !now.has(id))) {
+        ctx.reload();
+        return;
+      }
+      activeIds = now;
     } catch {
       // keep the last view; the next poll retries
     }

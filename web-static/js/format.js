@@ -5,7 +5,8 @@
 export function fmtLI(li) {
   if (li === null || li === undefined || !Number.isFinite(li)) return '—';
   const s = li.toFixed(2);
-  return li > 0 ? `+${s}` : s === '-0.00' ? '0.00' : s;
+  if (s === '0.00' || s === '-0.00') return '0.00'; // no sign for what rounds to zero, either way
+  return li > 0 ? `+${s}` : s;
 }
 
 /** Which way an LI leans, in words: LI < 0 = more left turns. */

@@ -15,13 +15,18 @@ export const ROUTES = [
 
 /**
  * Parses a location hash ("#/s/st_1/c/co_2?vs=co_3") into {page, params, query}; unknown
- * paths give page "notfound", an empty hash gives "home".
+ * paths (and malformed escapes) give page "notfound", an empty hash gives "home".
  */
 export function parseHash(hash) {
   const raw = (hash || '').replace(/^#\/?/, '');
   const [path, qs = ''] = raw.split('?', 2);
   const query = Object.fromEntries(new URLSearchParams(qs));
-  const parts = path.split('/').filter(Boolean).map(decodeURIComponent);
+  let parts;
+  try {
+    parts = path.split('/').filter(Boolean).map(decodeURIComponent);
+  } catch {
+    return { page: 'notfound', params: {}, query }; // a malformed escape such as %E0
+  }
   if (parts.length === 0) return { page: 'home', params: {}, query };
   for (const [pattern, page] of ROUTES) {
     const pp = pattern.split('/');

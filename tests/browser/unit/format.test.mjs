@@ -18,6 +18,9 @@ test('LI and p formatting', () => {
   assert.equal(fmtLI(0.5), '+0.50');
   assert.equal(fmtLI(-0.123), '-0.12');
   assert.equal(fmtLI(-0.001), '0.00');
+  assert.equal(fmtLI(0.001), '0.00', 'no sign for a tiny positive LI either');
+  assert.equal(fmtLI(0.005), '+0.01');
+  assert.equal(fmtLI(-0.006), '-0.01');
   assert.equal(fmtLI(null), '—');
   assert.equal(fmtP(0.0341), '0.034');
   assert.equal(fmtP(0.5), '0.5');
@@ -47,6 +50,8 @@ test('hash routes round-trip', () => {
   assert.equal(parseHash('#/s/st_1/r/re_1').params.recording, 're_1');
   assert.equal(parseHash('').page, 'home');
   assert.equal(parseHash('#/nope/x/y').page, 'notfound');
+  assert.equal(parseHash('#/s/%E0').page, 'notfound', 'a malformed escape does not throw');
+  assert.equal(parseHash('#/s/%E0/r/x?vs=%E0').page, 'notfound');
 });
 
 test('sign-in returns only to the dashboard’s own pages', () => {

@@ -49,7 +49,8 @@ export async function render(el) {
   },
   h('label', { for: 'token' }, 'API token', input),
   h('p', { id: 'token-help', class: 'muted small' },
-    'A server admin creates tokens with ', h('code', {}, 'rotometer token create'), ' or in a study’s token settings. ',
+    'The first token is printed on the server by ', h('code', {}, 'rotometer token create --admin'),
+    '; a study’s admins create more for it through the API (', h('code', {}, 'POST /api/v1/studies/{study}/tokens'), '). ',
     'The token stays in this browser tab only, until you sign out or close the tab.'),
   h('div', { class: 'actions' }, button));
   mount(el, h('div', { class: 'signin' }, h('h1', {}, 'Sign in'), msg, form));

@@ -16,6 +16,20 @@ export function clearToken() {
   sessionStorage.removeItem(TOKEN_KEY);
 }
 
+/** GET /api/v1/me of the current token ({token_id, server_admin, roles}), asked once per token. */
+let meOf = { token: null, answer: null };
+export function me() {
+  const token = getToken();
+  if (meOf.token !== token || !meOf.answer) {
+    const answer = get('/api/v1/me').catch((e) => {
+      if (meOf.answer === answer) meOf = { token: null, answer: null };
+      throw e;
+    });
+    meOf = { token, answer };
+  }
+  return meOf.answer;
+}
+
 /** A failed request: HTTP status (0 = no answer), the problem's title and detail, its issues. */
 export class ApiError extends Error {
   constructor(status, title, detail, issues = []) {

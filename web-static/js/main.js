@@ -1,8 +1,9 @@
 // The dashboard shell: sign-in gate, top navigation, hash routing to the pages.
 
-import { clearToken, getToken, setUnauthorizedHandler } from './api.js';
+import { clearToken, getToken, me, setUnauthorizedHandler } from './api.js';
 import { h, mount, notice } from './dom.js';
 import { NEXT_KEY, link, parseHash, returnTarget } from './router.js';
+import { can } from './roles.js';
 import * as signin from './pages/signin.js';
 import * as studies from './pages/studies.js';
 import * as overview from './pages/overview.js';
@@ -41,17 +42,18 @@ setUnauthorizedHandler((err) => {
   if (location.hash !== '#/signin') signOut(`Your token was not accepted any more (${err.detail || err.title}). Sign in again.`, true);
 });
 
-function renderNav(route) {
+/** The top navigation; `account` is GET /me (the Upload link only for roles that may upload). */
+function renderNav(route, account) {
   const study = route.params.study;
   const items = study
     ? [
         ['overview', 'Overview', link('s', study)],
-        ['upload', 'Upload', link('s', study, 'upload')],
+        can(account, study, 'uploader') ? ['upload', 'Upload', link('s', study, 'upload')] : null,
         ['devices', 'Devices & calibrations', link('s', study, 'devices')],
         ['studies', 'Studies', link('studies')],
       ]
     : [];
-  mount(nav, items.map(([page, label, href]) => h('a', { href, 'aria-current': route.page === page ? 'page' : null }, label)));
+  mount(nav, items.filter(Boolean).map(([page, label, href]) => h('a', { href, 'aria-current': route.page === page ? 'page' : null }, label)));
   mount(who, getToken()
     ? h('button', { type: 'button', id: 'signout', onclick: () => signOut('Signed out.') }, 'Sign out')
     : null);
@@ -78,7 +80,9 @@ async function render({ quiet = false } = {}) {
     location.hash = '#/studies';
     return;
   }
-  renderNav(route);
+  const account = route.page === 'signin' ? null : await me().catch(() => null);
+  if (gen !== generation) return;
+  renderNav(route, account);
   if (route.page === 'notfound') {
     mount(main, h('h1', {}, 'Page not found'), h('p', {}, h('a', { href: '#/studies' }, 'Go to the studies')));
     return;

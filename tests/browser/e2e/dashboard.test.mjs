@@ -742,6 +742,54 @@ describe('dashboard', () => {
     }
   });
 
+  test('write controls are shown only to roles that may use them; a malformed link is "not found"', async () => {
+    const s = seed.study.id;
+    const signInAs = async (role) => {
+      const { token } = await api.post(`/api/v1/studies/${s}/tokens`, { role, label: `browser-${role}` });
+      const ctx2 = await browser.newContext({ viewport: LAPTOP });
+      const p2 = await ctx2.newPage();
+      p2.setDefaultTimeout(UI_TIMEOUT_MS);
+      p2.on('pageerror', (e) => pageErrors.push(`${role} tab: ${e.message}`));
+      await p2.goto(`${server.url}/#/s/${s}`);
+      await p2.fill('#token', token);
+      await p2.click('#signin-submit');
+      await p2.waitForSelector('[data-page="overview"] h1');
+      return { p2, ctx2 };
+    };
+    const viewer = await signInAs('viewer');
+    try {
+      const v = viewer.p2;
+      await v.waitForSelector('#jobs-panel h3');
+      assert.equal(await v.locator('#manage').count(), 0, 'no forms to add cohorts or participants');
+      assert.equal(await v.locator('#nav a', { hasText: 'Upload' }).count(), 0, 'no Upload link');
+      await v.goto(`${server.url}/#/s/${s}/upload`);
+      await v.locator('[data-page="upload"] .notice').getByText(/only view this study \(role: viewer\)/).waitFor();
+      assert.equal(await v.locator('#upload-files').count(), 0);
+      await v.goto(`${server.url}/#/s/${s}/devices`);
+      await v.waitForSelector('#devices-table');
+      assert.equal(await v.locator('#add-device').count(), 0);
+      assert.equal(await v.locator('#calibration-file').count(), 0);
+      await v.goto(`${server.url}/#/s/${s}/p/${seed.participants[0].id}`);
+      await v.waitForSelector('#pooled-table');
+      assert.equal(await v.getByText('Upload recordings for this participant').count(), 0);
+      // A malformed escape in a link is a page that does not exist, not a script error.
+      await v.goto(`${server.url}/#/s/%E0`);
+      await v.locator('h1', { hasText: 'Page not found' }).waitFor();
+    } finally {
+      await viewer.ctx2.close();
+    }
+    const uploader = await signInAs('uploader');
+    try {
+      const u = uploader.p2;
+      await u.waitForSelector('#manage');
+      assert.equal(await u.locator('#new-participant-code').count(), 1, 'uploaders add participants');
+      assert.equal(await u.locator('#new-cohort-name').count(), 0, 'only admins add cohorts');
+      assert.equal(await u.locator('#nav a', { hasText: 'Upload' }).count(), 1);
+    } finally {
+      await uploader.ctx2.close();
+    }
+  });
+
   test('no script error on any page, and no failed request but the provoked ones', () => {
     assert.deepEqual(pageErrors, []);
     // The bad token (401 on /me) and the broken file (422 on its upload), nothing else.

@@ -2,11 +2,12 @@
 // (validity, magnetometer verdict, quality report), a form to add a device, and the upload of
 // a calibration session (→ calibrate job) or a profile JSON.
 
-import { ApiError, get, listAll, post, seg, uploadFile, waitForJob } from '../api.js';
+import { ApiError, get, listAll, me, post, seg, uploadFile, waitForJob } from '../api.js';
 import { badge, h, mount, notice, table } from '../dom.js';
 import { fmtBytes, fmtInstant, fmtInt, fmtNum } from '../format.js';
 import { link } from '../router.js';
 import { jobStateBadge, progressBar } from './overview.js';
+import { can } from '../roles.js';
 
 /** Whether a profile version applies now: valid_from ≤ now < valid_to (open-ended when null). */
 export function validNow(p, now = new Date().toISOString()) {
@@ -16,7 +17,9 @@ export function validNow(p, now = new Date().toISOString()) {
 export async function render(el, ctx) {
   const studyId = ctx.params.study;
   const s = seg(studyId);
-  const [study, devices] = await Promise.all([get(`/api/v1/studies/${s}`), listAll(`/api/v1/studies/${s}/devices`)]);
+  const [study, devices, who] = await Promise.all([get(`/api/v1/studies/${s}`), listAll(`/api/v1/studies/${s}/devices`), me()]);
+  // Devices and calibration profiles are added by uploaders and admins.
+  const mayWrite = can(who, studyId, 'uploader');
   const profiles = await Promise.all(devices.map((d) => listAll(`/api/v1/devices/${seg(d.id)}/calibrations`)));
   const selected = devices.find((d) => d.id === ctx.query.device) || devices[0] || null;
 
@@ -33,8 +36,8 @@ export async function render(el, ctx) {
       ], devices, { id: 'devices-table' }))
     : notice('info', 'No device yet: add the first one below.');
 
-  const detail = selected ? await deviceDetail(studyId, selected, profiles[devices.indexOf(selected)], ctx) : null;
-  mount(el, h('h1', {}, `Devices & calibrations · ${study.name}`), deviceTable, detail, addDeviceForm(studyId));
+  const detail = selected ? await deviceDetail(studyId, selected, profiles[devices.indexOf(selected)], ctx, mayWrite) : null;
+  mount(el, h('h1', {}, `Devices & calibrations · ${study.name}`), deviceTable, detail, mayWrite ? addDeviceForm(studyId) : null);
 }
 
 /** The newest version valid now. */
@@ -42,7 +45,7 @@ function current(list) {
   return list.filter((p) => validNow(p)).sort((a, b) => b.version - a.version)[0] || null;
 }
 
-async function deviceDetail(studyId, d, list, ctx) {
+async function deviceDetail(studyId, d, list, ctx, mayWrite) {
   const pickId = ctx.query.profile || current(list)?.id || list[list.length - 1]?.id;
   const versions = list.length
     ? h('div', { class: 'table-wrap' }, table([
@@ -69,7 +72,7 @@ async function deviceDetail(studyId, d, list, ctx) {
 
   return h('section', { id: 'device-detail' },
     h('h2', {}, `Device ${d.serial}${d.model ? ` (${d.model})` : ''}`),
-    versions, profileBox, calibrationUpload(d, ctx));
+    versions, profileBox, mayWrite ? calibrationUpload(d, ctx) : null);
 }
 
 /** The verdict of a quality report: passed or not, magnetometer, reasons; key figures. */

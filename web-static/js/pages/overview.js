@@ -1,13 +1,14 @@
 // Study overview: cohorts with participant counts, recordings, walking hours, jobs in progress
 // and failed jobs with their errors, data-quality warnings; forms to add cohorts/participants.
 
-import { get, listAll, post, seg } from '../api.js';
+import { get, listAll, me, post, seg } from '../api.js';
 import { badge, h, mount, notice, table } from '../dom.js';
 import { PARALLEL_REQUESTS, jobsIn, latestResult, loadStudy, mapLimit, recordingName } from '../data.js';
 import { fmtBytes, fmtDuration, fmtHours, fmtInstant, fmtInt } from '../format.js';
 import { deviceWarnings, groupByKind, recordingWarnings, SHORT_WALKING_S } from '../quality.js';
 import { link } from '../router.js';
 import { attemptsText, isRetrying } from '../jobs.js';
+import { can } from '../roles.js';
 
 /** How often the jobs panel refreshes while jobs are queued or running, ms. */
 const JOB_POLL_MS = 2000;
@@ -27,7 +28,7 @@ export function jobStateBadge(state) {
 export async function render(el, ctx) {
   const studyId = ctx.params.study;
   const s = seg(studyId);
-  const [data, recordings] = await Promise.all([loadStudy(studyId), listAll(`/api/v1/studies/${s}/recordings`)]);
+  const [data, recordings, who] = await Promise.all([loadStudy(studyId), listAll(`/api/v1/studies/${s}/recordings`), me()]);
   const { study, cohorts, participants, devices, cohortById, participantById } = data;
   const [results, calibrations] = await Promise.all([
     mapLimit(recordings, PARALLEL_REQUESTS, (r) => latestResult(r.id)),
@@ -197,7 +198,7 @@ export async function render(el, ctx) {
         { label: 'Size', class: 'num', cell: (r) => fmtBytes(r.size_bytes) },
         { label: 'Format', cell: (r) => r.format || '' },
       ], recent, { id: 'recordings-table' }))
-    : h('p', { class: 'muted' }, 'No recording yet. ', h('a', { href: link('s', studyId, 'upload') }, 'Upload one'), '.');
+    : h('p', { class: 'muted' }, 'No recording yet. ', can(who, studyId, 'uploader') ? [h('a', { href: link('s', studyId, 'upload') }, 'Upload one'), '.'] : null);
 
   mount(el,
     h('h1', {}, study.name),
@@ -210,7 +211,7 @@ export async function render(el, ctx) {
     h('p', { class: 'muted small' }, `Calibration missing or older than the server's limit, walking time under ${Math.round(SHORT_WALKING_S / 60)} min, magnetometer flagged unreliable, and other warnings of the readers.`),
     warnBox, scanLine,
     h('h2', {}, 'Participants'), participantTable,
-    manageForms(studyId, cohorts),
+    manageForms(studyId, cohorts, { cohorts: can(who, studyId, 'admin'), participants: can(who, studyId, 'uploader') }),
     h('h2', {}, 'Recordings'), recordingTable,
   );
 }
@@ -226,8 +227,12 @@ export function progressBar(fraction, kind = '') {
     h('span', { style: { width: `${pct}%` } }));
 }
 
-/** Forms to add a cohort and a participant (re-render the page on success). */
-function manageForms(studyId, cohorts) {
+/**
+ * Forms to add a cohort (study admins) and a participant (uploaders and admins), those the
+ * token may use (`allowed`); they re-render the page on success.
+ */
+function manageForms(studyId, cohorts, allowed) {
+  if (!allowed.cohorts && !allowed.participants) return null;
   const s = seg(studyId);
   const msg = h('div', { 'aria-live': 'polite' });
   const cName = h('input', { id: 'new-cohort-name', required: true });
@@ -264,5 +269,6 @@ function manageForms(studyId, cohorts) {
     },
   }, h('label', {}, 'Participant code (pseudonym)', pCode), h('label', {}, 'Cohort', pCohort), h('label', {}, 'Handedness', pHand),
   h('button', { type: 'submit' }, 'Add participant'));
-  return h('details', { class: 'panel', id: 'manage' }, h('summary', {}, 'Add cohorts and participants'), cohortForm, participantForm, msg);
+  return h('details', { class: 'panel', id: 'manage' }, h('summary', {}, allowed.cohorts ? 'Add cohorts and participants' : 'Add participants'),
+    allowed.cohorts ? cohortForm : null, allowed.participants ? participantForm : null, msg);
 }

@@ -1,13 +1,14 @@
 // Participant view: all analysed recordings pooled (counts and LI per level with the binomial
 // p-value, counts per walking hour), one row per recording, and the LI per day.
 
-import { ApiError, get, listAll, seg } from '../api.js';
+import { ApiError, get, listAll, me, seg } from '../api.js';
 import { h, mount, notice, table } from '../dom.js';
 import { PARALLEL_REQUESTS, latestResult, mapLimit, recordingName, resultCounts } from '../data.js';
 import { liPerDay } from '../daily.js';
 import { fmtDuration, fmtHours, fmtInstant, fmtInt, fmtLI, fmtNum, fmtP, liLean } from '../format.js';
 import { link } from '../router.js';
 import { liPerDayPlot } from '../charts/dots.js';
+import { can } from '../roles.js';
 
 const LEVELS = [90, 180, 270, 360];
 
@@ -15,9 +16,10 @@ export async function render(el, ctx) {
   const studyId = ctx.params.study;
   const pid = ctx.params.participant;
   const s = seg(studyId);
-  const [p, recordings] = await Promise.all([
+  const [p, recordings, who] = await Promise.all([
     get(`/api/v1/studies/${s}/participants/${seg(pid)}`),
     listAll(`/api/v1/studies/${s}/recordings?participant=${encodeURIComponent(pid)}`),
+    me(),
   ]);
   const [cohort, summary] = await Promise.all([
     p.cohort_id ? get(`/api/v1/studies/${s}/cohorts/${seg(p.cohort_id)}`).catch(() => null) : null,
@@ -39,7 +41,7 @@ export async function render(el, ctx) {
       h('dt', {}, 'Handedness'), h('dd', {}, p.handedness || '—'),
       h('dt', {}, 'Sex · age band'), h('dd', {}, `${p.sex || '—'} · ${p.age_band || '—'}`),
       p.notes ? [h('dt', {}, 'Notes'), h('dd', {}, p.notes)] : null),
-    h('p', {}, h('a', { class: 'btn', href: link('s', studyId, 'upload', { participant: pid }) }, 'Upload recordings for this participant')),
+    can(who, studyId, 'uploader') ? h('p', {}, h('a', { class: 'btn', href: link('s', studyId, 'upload', { participant: pid }) }, 'Upload recordings for this participant')) : null,
   ];
 
   // Pooled summary (from the server's statistics).

@@ -2,13 +2,14 @@
 // shows its upload progress (XMLHttpRequest upload events), then its analysis job's progress
 // until the result is ready. A duplicate (same bytes already in the study) is shown as such.
 
-import { uploadFile, waitForJob, seg } from '../api.js';
+import { me, uploadFile, waitForJob, seg } from '../api.js';
 import { badge, h, mount, notice } from '../dom.js';
 import { loadStudy } from '../data.js';
 import { fmtBytes, fmtLI } from '../format.js';
 import { link } from '../router.js';
 import { jobStateBadge, progressBar } from './overview.js';
 import { isRetrying, retryText } from '../jobs.js';
+import { can, roleIn } from '../roles.js';
 
 /** File name endings the server reads (by content, these names only help the picker). */
 export const ACCEPT = '.csv,.gz,.zst,.cwa,.CWA';
@@ -40,7 +41,12 @@ window.addEventListener('beforeunload', (e) => {
 
 export async function render(el, ctx) {
   const studyId = ctx.params.study;
-  const { study, participants, devices, cohortById, participantById } = await loadStudy(studyId);
+  const [{ study, participants, devices, cohortById, participantById }, who] = await Promise.all([loadStudy(studyId), me()]);
+  if (!can(who, studyId, 'uploader')) {
+    mount(el, h('h1', {}, `Upload · ${study.name}`),
+      notice('info', `This token may only view this study (role: ${roleIn(who, studyId) || 'none'}); uploading needs the uploader or admin role.`));
+    return;
+  }
   if (!participants.length) {
     mount(el, h('h1', {}, `Upload · ${study.name}`),
       notice('info', 'Add a participant first (', h('a', { href: link('s', studyId) }, 'study overview'), ' → “Add cohorts and participants”).'));

@@ -165,6 +165,12 @@ async fn bad_input_is_refused_cleanly() {
         "accelerometer": {"k": [[0.0,0.0,0.0],[0.0,1.0,0.0],[0.0,0.0,1.0]], "b": [0.0,0.0,0.0]},
         "gyroscope": {"k": [[1.0,0.0,0.0],[0.0,1.0,0.0],[0.0,0.0,1.0]], "b": [0.0,0.0,0.0]}});
     c.post(&cal, singular).await.problem(422);
+    // A mirroring gyroscope K (−I) would swap every left turn for a right one: refused, named.
+    let mirror = json!({"schema_version": 1,
+        "accelerometer": {"k": [[1.0,0.0,0.0],[0.0,1.0,0.0],[0.0,0.0,1.0]], "b": [0.0,0.0,0.0]},
+        "gyroscope": {"k": [[-1.0,0.0,0.0],[0.0,-1.0,0.0],[0.0,0.0,-1.0]], "b": [0.0,0.0,0.0]}});
+    let detail = c.post(&cal, mirror).await.problem(422);
+    assert!(detail.contains("gyroscope.k"), "{detail}");
 
     // The dashboard's multipart form gets the same full-file check (run while the part streams
     // in): a bad value is refused with its line, nothing is left behind.

@@ -78,6 +78,73 @@ pub enum ProfileError {
     Singular(&'static str),
     #[error("calibration profile: {0}")]
     Json(#[from] serde_json::Error),
+    /// A value no real sensor's calibration has: applied, it would not correct the data but
+    /// change what it says (a reflection swaps left and right turns).
+    #[error("calibration profile: {field}: {reason}")]
+    Implausible { field: String, reason: String },
+}
+
+/// Bounds a profile's values must keep to be a calibration of a real MEMS sensor rather than a
+/// typo or a corrupt file. Generous: real scale errors are a few percent, cross-axis terms a
+/// few percent, zero-g offsets below 0.1 g, zero-rate offsets a few °/s.
+pub mod bounds {
+    /// Diagonal of a scale matrix K (accelerometer and gyroscope): `measured = K · true`.
+    pub const SCALE_DIAGONAL: (f64, f64) = (0.5, 2.0);
+    /// Largest |off-diagonal| term of K (cross-axis sensitivity, misalignment).
+    pub const SCALE_CROSS_MAX: f64 = 0.3;
+    /// Largest |accelerometer bias| per axis, g.
+    pub const ACC_BIAS_MAX_G: f64 = 0.5;
+    /// Largest |gyroscope bias| per axis, °/s.
+    pub const GYRO_BIAS_MAX_DPS: f64 = 50.0;
+    /// Largest |magnetometer hard-iron offset| per axis, µT (a battery next to the sensor
+    /// gives hundreds; wearable magnetometers measure up to ~±4900 µT).
+    pub const MAG_BIAS_MAX_UT: f64 = 2000.0;
+    /// Diagonal of a soft-iron matrix (the field's ellipsoid, mapped back to a sphere).
+    pub const SOFT_IRON_DIAGONAL: (f64, f64) = (0.2, 5.0);
+}
+
+/// The first value of a 3×3 scale matrix outside the bounds, or a reflection.
+fn check_scale(name: &str, k: &[[f64; 3]; 3], diagonal: (f64, f64), cross_max: f64) -> Result<(), ProfileError> {
+    let bad = |reason: String| {
+        Err(ProfileError::Implausible {
+            field: format!("{name}.k"),
+            reason,
+        })
+    };
+    for (r, row) in k.iter().enumerate() {
+        for (c, &v) in row.iter().enumerate() {
+            if !v.is_finite() {
+                return bad(format!("k[{r}][{c}] = {v} is not a number"));
+            }
+            if r == c && !(diagonal.0..=diagonal.1).contains(&v) {
+                return bad(format!(
+                    "k[{r}][{c}] = {v}: a scale outside {}–{} is no sensor's calibration",
+                    diagonal.0, diagonal.1
+                ));
+            }
+            if r != c && v.abs() > cross_max {
+                return bad(format!("k[{r}][{c}] = {v}: a cross-axis term beyond ±{cross_max}"));
+            }
+        }
+    }
+    let det = nalgebra::Matrix3::from_fn(|r, c| k[r][c]).determinant();
+    if det <= 0.0 {
+        return bad(format!(
+            "determinant {det:.3} ≤ 0: the matrix mirrors the axes, which would swap left and right turns"
+        ));
+    }
+    Ok(())
+}
+
+/// The first bias component beyond `max`, or not finite.
+fn check_bias(field: &str, b: &Vec3, max: f64, unit: &str) -> Result<(), ProfileError> {
+    match b.iter().position(|v| !v.is_finite() || v.abs() > max) {
+        None => Ok(()),
+        Some(i) => Err(ProfileError::Implausible {
+            field: format!("{field}[{i}]"),
+            reason: format!("{} {unit} is beyond the ±{max} {unit} of any sensor's offset", b[i]),
+        }),
+    }
 }
 
 impl CalibrationProfile {
@@ -102,8 +169,34 @@ impl CalibrationProfile {
         if p.schema_version != PROFILE_SCHEMA_VERSION {
             return Err(ProfileError::Schema(p.schema_version));
         }
+        p.check_plausible()?;
         p.applier()?;
         Ok(p)
+    }
+
+    /// Refuses values no real sensor's calibration has ([`bounds`]): a gyroscope K of −I would
+    /// swap every left turn for a right one, a scale of 10⁻³ make a thousand turns of sway, a
+    /// bias of 100 °/s turn a walk into circles — each analysed without a word before.
+    pub fn check_plausible(&self) -> Result<(), ProfileError> {
+        use bounds::*;
+        check_scale("accelerometer", &self.accelerometer.k, SCALE_DIAGONAL, SCALE_CROSS_MAX)?;
+        check_bias("accelerometer.b", &self.accelerometer.b, ACC_BIAS_MAX_G, "g")?;
+        check_scale("gyroscope", &self.gyroscope.k, SCALE_DIAGONAL, SCALE_CROSS_MAX)?;
+        check_bias("gyroscope.b", &self.gyroscope.b, GYRO_BIAS_MAX_DPS, "°/s")?;
+        if let Some(m) = &self.magnetometer {
+            check_bias("magnetometer.b_ut", &m.b_ut, MAG_BIAS_MAX_UT, "µT")?;
+            if let Some(w) = &m.soft_iron {
+                // Soft iron may be strongly anisotropic: only the diagonal and handedness.
+                check_scale("magnetometer.soft_iron", w, SOFT_IRON_DIAGONAL, f64::INFINITY).map_err(|e| match e {
+                    ProfileError::Implausible { reason, .. } => ProfileError::Implausible {
+                        field: "magnetometer.soft_iron".into(),
+                        reason,
+                    },
+                    other => other,
+                })?;
+            }
+        }
+        Ok(())
     }
 
     /// The typed quality report, when the profile has one this build understands.
@@ -222,6 +315,79 @@ mod tests {
             assert!((back.acc_g[i] - truth.acc_g[i]).abs() < 1e-12);
             assert!((back.gyr_dps[i] - truth.gyr_dps[i]).abs() < 1e-12);
         }
+    }
+
+    /// Values no sensor's calibration has are refused with the field (found in review: each
+    /// of these was applied without a word — −I swapped every left turn for a right one).
+    #[test]
+    fn implausible_profiles_are_refused_with_the_field() {
+        type Edit = fn(&mut CalibrationProfile);
+        let cases: [(Edit, &str, &str); 9] = [
+            (
+                |p| p.gyroscope.k = [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]],
+                "gyroscope.k",
+                "scale outside",
+            ),
+            (
+                |p| p.gyroscope.k = [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+                "gyroscope.k",
+                "scale outside",
+            ),
+            (|p| p.gyroscope.k[0][0] = 1e-3, "gyroscope.k", "k[0][0] = 0.001"),
+            (|p| p.accelerometer.k[1][2] = 0.5, "accelerometer.k", "cross-axis"),
+            (|p| p.gyroscope.b = [100.0, 0.0, 0.0], "gyroscope.b[0]", "±50 °/s"),
+            (|p| p.gyroscope.b = [0.0, 1e308, 0.0], "gyroscope.b[1]", "offset"),
+            (|p| p.accelerometer.b = [0.0, 0.0, 10.0], "accelerometer.b[2]", "±0.5 g"),
+            (
+                |p| {
+                    p.magnetometer = Some(MagnetometerCalibration {
+                        b_ut: [0.0; 3],
+                        soft_iron: Some([[0.0; 3]; 3]),
+                        passed: true,
+                    })
+                },
+                "magnetometer.soft_iron",
+                "scale outside",
+            ),
+            (
+                |p| {
+                    p.magnetometer = Some(MagnetometerCalibration {
+                        b_ut: [0.0; 3],
+                        soft_iron: Some([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]).map(|mut w| {
+                            w[2][2] = 1.0;
+                            w[0][1] = 3.0;
+                            w[1][0] = 3.0;
+                            w
+                        }),
+                        passed: true,
+                    })
+                },
+                "magnetometer.soft_iron",
+                "mirrors the axes",
+            ),
+        ];
+        for (edit, field, reason) in cases {
+            let mut p = CalibrationProfile::identity();
+            edit(&mut p);
+            let text = serde_json::to_string(&p).unwrap();
+            match CalibrationProfile::from_json(&text) {
+                Err(e @ ProfileError::Implausible { .. }) => {
+                    let msg = e.to_string();
+                    assert!(msg.contains(field) && msg.contains(reason), "{msg}");
+                }
+                other => panic!("{field}: expected Implausible, got {other:?}"),
+            }
+        }
+        // Real calibrations (a few percent of scale and cross-axis, small offsets) pass.
+        let mut p = CalibrationProfile::identity();
+        p.accelerometer.k = [[1.02, 0.01, 0.0], [0.0, 0.98, 0.0], [0.0, 0.0, 1.01]];
+        p.gyroscope.b = [0.5, -0.3, 1.2];
+        p.magnetometer = Some(MagnetometerCalibration {
+            b_ut: [-150.0, 40.0, 12.0],
+            soft_iron: Some([[1.1, 0.05, 0.0], [0.05, 0.9, 0.0], [0.0, 0.0, 1.0]]),
+            passed: true,
+        });
+        assert!(CalibrationProfile::from_json(&serde_json::to_string(&p).unwrap()).is_ok());
     }
 
     #[test]

@@ -13,8 +13,9 @@
 //! it. Where a function departs from SciPy (inputs SciPy answers with NaN) its doc says so.
 //!
 //! Crates: `statrs` (0.19, without its nalgebra/rand features) supplies the Student t quantile
-//! and the binomial CDF (regularised incomplete beta), which are easy to get subtly wrong by
-//! hand; the normal tail comes from `libm::erfc` (musl's, ≲ 1 ulp), because statrs' erfc is off by
+//! and, for the median's confidence interval, the binomial CDF (regularised incomplete beta),
+//! which are easy to get subtly wrong by hand. The binomial *test* does not use that CDF: near
+//! the centre of a large distribution it is off by up to ~10⁻⁴ (see [`binomial`]); the normal tail comes from `libm::erfc` (musl's, ≲ 1 ulp), because statrs' erfc is off by
 //! ~4·10⁻¹¹ relative. statrs' `stats_tests::mannwhitneyu` is *not* used: its exact p-value
 //! enumerates all C(n1+n2, n1) rank subsets (≈ 4·10¹¹ for 8 vs 100 participants, a case SciPy's
 //! 'auto' answers exactly), so [`mann_whitney`] counts the null distribution by recursion.

@@ -58,7 +58,8 @@ impl RecordingCounts {
         }
         Ok(Self {
             recording: recording.to_string(),
-            walking_s: report.segments.iter().map(|s| s.end_s - s.start_s).sum(),
+            // fold from +0.0: no segments is 0 s, not the −0.0 of an empty `sum()`.
+            walking_s: report.segments.iter().fold(0.0, |acc, s| acc + (s.end_s - s.start_s)),
             levels,
         })
     }
@@ -139,6 +140,8 @@ pub fn pooled_participant_summary(
             value: walking_s,
         });
     }
+    // −0.0 (an empty f64 sum upstream) passes the check above; report it as 0.
+    let walking_s = walking_s + 0.0;
     let mut sums: BTreeMap<u32, LeftRight> = LEVELS_DEG.iter().map(|&l| (l, LeftRight::default())).collect();
     for (&level, c) in level_sums {
         let sum = sums.entry(level).or_default();
@@ -396,6 +399,11 @@ mod tests {
                 .iter()
                 .all(|l| l.laterality_index.is_none() && l.left_per_hour.is_none())
         );
+        // −0.0 walking time (an empty sum upstream) is reported as 0, not "-0.0" in JSON or CSV.
+        let s = pooled_participant_summary(1, -0.0, &BTreeMap::new()).unwrap();
+        assert_eq!(s.walking_s.to_bits(), 0.0_f64.to_bits());
+        assert_eq!(s.walking_hours.to_bits(), 0.0_f64.to_bits());
+        assert_eq!(s.walking_hours.to_string(), "0");
         // Turns but zero walking time: LI defined, rates not.
         let s = participant_summary(&[recording("x", 0.0, &[(90, 1, 3)])]).unwrap();
         assert_eq!(s.levels[0].laterality_index, Some(0.5));
@@ -563,6 +571,11 @@ mod tests {
         let r = RecordingCounts::from_report("rec-1", &report).unwrap();
         assert_eq!(r.walking_s, 90.0);
         assert_eq!(r.levels[&90], LeftRight { left: 4, right: 6 });
+        // No segments: 0 s, not the −0.0 an empty f64 `sum()` gives.
+        let segments = std::mem::take(&mut report.segments);
+        let r = RecordingCounts::from_report("rec-1", &report).unwrap();
+        assert_eq!(r.walking_s.to_bits(), 0.0_f64.to_bits());
+        report.segments = segments;
         report.counts.insert("ninety".into(), LevelCounts::default());
         let err = RecordingCounts::from_report("rec-1", &report).unwrap_err();
         assert!(err.to_string().contains("\"ninety\""), "{err}");

@@ -123,6 +123,12 @@ pub(crate) fn average_ranks(values: &[f64]) -> (Vec<f64>, Vec<usize>) {
     (ranks, groups)
 }
 
+/// Sum that is +0.0 when empty. `Iterator::sum` of f64 starts from −0.0 (the identity of IEEE
+/// addition), so an empty sum would be serialised as `-0.0` where SciPy and readers expect 0.
+pub(crate) fn sum_from_zero<'a>(values: impl IntoIterator<Item = &'a f64>) -> f64 {
+    values.into_iter().fold(0.0, |acc, v| acc + v)
+}
+
 /// Σ (t³ − t) over tie groups: the tie correction term of both rank tests.
 pub(crate) fn tie_term(groups: &[usize]) -> f64 {
     groups.iter().map(|&t| (t as f64).powi(3) - t as f64).sum()
@@ -180,6 +186,14 @@ mod tests {
         g.sort();
         assert_eq!(g, [1, 1, 1, 1, 2, 2, 3]);
         assert_eq!(tie_term(&g), 6.0 + 6.0 + 24.0);
+    }
+
+    #[test]
+    fn empty_sums_are_positive_zero() {
+        // The bug this guards against: `[].iter().sum::<f64>()` is −0.0 (Rust ≥ 1.81).
+        assert_eq!(sum_from_zero(&[]).to_bits(), 0.0_f64.to_bits());
+        assert_eq!(sum_from_zero(&[-0.0]).to_bits(), 0.0_f64.to_bits());
+        assert_eq!(sum_from_zero(&[0.5, 1.5]), 2.0);
     }
 
     #[test]

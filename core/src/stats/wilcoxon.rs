@@ -14,7 +14,7 @@
 //! Zeros are dropped before ranking (Wilcoxon's method). When nothing but zeros is left SciPy
 //! answers p = 1 for n ≤ 13 and NaN (0/0) above; here p = 1 with method `degenerate` for any n.
 
-use super::{PValueMethod, StatsError, average_ranks, check_finite, check_len, normal_sf, tie_term};
+use super::{PValueMethod, StatsError, average_ranks, check_finite, check_len, normal_sf, sum_from_zero, tie_term};
 use serde::{Deserialize, Serialize};
 
 /// Largest n (zeros included) for SciPy's exact test without ties or zeros.
@@ -53,12 +53,8 @@ pub fn wilcoxon_signed_rank(x: &[f64]) -> Result<WilcoxonResult, StatsError> {
     let nonzero: Vec<f64> = x.iter().copied().filter(|&v| v != 0.0).collect();
     let m = nonzero.len();
     let (ranks, groups) = average_ranks(&nonzero.iter().map(|v| v.abs()).collect::<Vec<_>>());
-    let r_plus: f64 = nonzero
-        .iter()
-        .zip(&ranks)
-        .filter(|(v, _)| **v > 0.0)
-        .map(|(_, r)| r)
-        .sum();
+    // From +0.0: with no positive value R+ (and so the statistic) is 0, not −0.0.
+    let r_plus = sum_from_zero(nonzero.iter().zip(&ranks).filter(|(v, _)| **v > 0.0).map(|(_, r)| r));
     let r_minus = (m * (m + 1)) as f64 / 2.0 - r_plus;
     let mut result = WilcoxonResult {
         n,
@@ -213,6 +209,31 @@ mod tests {
             assert_eq!((r.n, r.n_nonzero, r.statistic), (n, 0, 0.0));
             assert_eq!(r.p_value, 1.0);
             assert_eq!(r.method, PValueMethod::Degenerate);
+        }
+    }
+
+    #[test]
+    fn no_positive_value_gives_positive_zero_statistic() {
+        // An empty f64 `sum()` is −0.0; R+ and min(R+, R−) must be +0.0 as in SciPy (whose
+        // statistic has sign bit 0): stats.wilcoxon([-0.1, -0.2, -0.3]) -> 0.0, 0.25;
+        // stats.wilcoxon([0.0, -0.1, -0.1, -0.3]) -> 0.0, 0.25; stats.wilcoxon([0.0] * 5) -> 0.0, 1.0
+        let cases: [(&[f64], f64); 3] = [
+            (&[-0.1, -0.2, -0.3], 0.25),
+            (&[0.0, -0.1, -0.1, -0.3], 0.25),
+            (&[0.0; 5], 1.0),
+        ];
+        for (x, p) in cases {
+            let r = wilcoxon_signed_rank(x).unwrap();
+            assert_eq!(
+                r.statistic.to_bits(),
+                0.0_f64.to_bits(),
+                "{x:?}: statistic {:?}",
+                r.statistic
+            );
+            assert_eq!(r.r_plus.to_bits(), 0.0_f64.to_bits(), "{x:?}: R+ {:?}", r.r_plus);
+            assert_eq!(r.p_value, p, "{x:?}");
+            let json = serde_json::to_value(&r).unwrap();
+            assert_eq!(json["statistic"].to_string(), "0.0", "{x:?}");
         }
     }
 

@@ -46,7 +46,11 @@ pub struct NewResult<'a> {
 
 /// Walking time of a report: the summed duration of its segments, s.
 pub fn walking_s(report: &AnalysisReport) -> f64 {
-    report.segments.iter().map(|s| (s.end_s - s.start_s).max(0.0)).sum()
+    // fold from +0.0: no segments is 0 s, not the −0.0 of an empty f64 `sum()`.
+    report
+        .segments
+        .iter()
+        .fold(0.0, |acc, s| acc + (s.end_s - s.start_s).max(0.0))
 }
 
 /// Inserts a result with its counts, events and segments (inside the completion transaction).

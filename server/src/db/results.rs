@@ -127,34 +127,50 @@ pub async fn get(ex: impl SqliteExecutor<'_>, id: &str) -> sqlx::Result<Option<R
         .await
 }
 
-/// The newest result of a recording (the one summaries use).
+// "Newest" result of a recording = the one whose analysis was *requested* last: ordered by its
+// job's `created_at` (set when the job is enqueued), ties broken by the job's rowid (insertion
+// order), then the result id. Not `results.created_at`: that is when the job finished, and a
+// re-analysis requested earlier can finish later (another worker, a retry). Every query below
+// and `summaries::participant_levels` use this same order (docs/statistics.md, "Which result").
+
+/// The newest result of a recording (the one summaries use): the latest-requested analysis.
 pub async fn latest_for_recording(ex: impl SqliteExecutor<'_>, recording_id: &str) -> sqlx::Result<Option<ResultRow>> {
-    sqlx::query_as("SELECT * FROM results WHERE recording_id = ? ORDER BY created_at DESC, id DESC LIMIT 1")
-        .bind(recording_id)
-        .fetch_optional(ex)
-        .await
+    sqlx::query_as(
+        "SELECT r.* FROM results r JOIN jobs j ON j.id = r.job_id WHERE r.recording_id = ? \
+         ORDER BY j.created_at DESC, j.rowid DESC, r.id DESC LIMIT 1",
+    )
+    .bind(recording_id)
+    .fetch_optional(ex)
+    .await
 }
 
-/// Every result of a recording, newest first (re-analyses with other parameters are kept).
+/// Every result of a recording, newest (latest-requested) first; re-analyses with other
+/// parameters are kept.
 pub async fn list_for_recording(ex: impl SqliteExecutor<'_>, recording_id: &str) -> sqlx::Result<Vec<ResultRow>> {
-    sqlx::query_as("SELECT * FROM results WHERE recording_id = ? ORDER BY created_at DESC, id DESC")
-        .bind(recording_id)
-        .fetch_all(ex)
-        .await
+    sqlx::query_as(
+        "SELECT r.* FROM results r JOIN jobs j ON j.id = r.job_id WHERE r.recording_id = ? \
+         ORDER BY j.created_at DESC, j.rowid DESC, r.id DESC",
+    )
+    .bind(recording_id)
+    .fetch_all(ex)
+    .await
 }
 
-/// One page of a recording's results, newest first.
+/// One page of a recording's results, newest (latest-requested) first.
 pub async fn page_for_recording(
     ex: impl SqliteExecutor<'_>,
     recording_id: &str,
     page: super::Page,
 ) -> sqlx::Result<Vec<ResultRow>> {
-    sqlx::query_as("SELECT * FROM results WHERE recording_id = ? ORDER BY created_at DESC, id DESC LIMIT ? OFFSET ?")
-        .bind(recording_id)
-        .bind(page.limit)
-        .bind(page.offset)
-        .fetch_all(ex)
-        .await
+    sqlx::query_as(
+        "SELECT r.* FROM results r JOIN jobs j ON j.id = r.job_id WHERE r.recording_id = ? \
+         ORDER BY j.created_at DESC, j.rowid DESC, r.id DESC LIMIT ? OFFSET ?",
+    )
+    .bind(recording_id)
+    .bind(page.limit)
+    .bind(page.offset)
+    .fetch_all(ex)
+    .await
 }
 
 /// How many results exist for a recording (crash-safety tests check "exactly one").
@@ -179,7 +195,8 @@ pub struct TurnExportRow {
     pub angle_deg: f64,
 }
 
-/// Turn events of the latest result of every recording of a study, ordered for export.
+/// Turn events of the newest (latest-requested) result of every recording of a study, ordered
+/// for export.
 pub async fn turns_for_study(ex: impl SqliteExecutor<'_>, study_id: &str) -> sqlx::Result<Vec<TurnExportRow>> {
     sqlx::query_as(
         "SELECT p.code AS participant_code, c.name AS cohort_name, r.recording_id, r.id AS result_id, \
@@ -188,8 +205,9 @@ pub async fn turns_for_study(ex: impl SqliteExecutor<'_>, study_id: &str) -> sql
          JOIN participants p ON p.id = r.participant_id \
          LEFT JOIN cohorts c ON c.id = p.cohort_id \
          JOIN turn_events t ON t.result_id = r.id \
-         WHERE r.study_id = ? AND r.id = (SELECT r2.id FROM results r2 WHERE r2.recording_id = r.recording_id \
-               ORDER BY r2.created_at DESC, r2.id DESC LIMIT 1) \
+         WHERE r.study_id = ? AND r.id = (SELECT r2.id FROM results r2 JOIN jobs j2 ON j2.id = r2.job_id \
+               WHERE r2.recording_id = r.recording_id \
+               ORDER BY j2.created_at DESC, j2.rowid DESC, r2.id DESC LIMIT 1) \
          ORDER BY p.code, r.recording_id, t.seq",
     )
     .bind(study_id)
@@ -203,4 +221,140 @@ pub async fn count_by_heading_key(ex: impl SqliteExecutor<'_>, key: &str) -> sql
         .bind(key)
         .fetch_one(ex)
         .await
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One study, participant and recording; analyses are added with [`analysis`].
+    async fn database(dir: &std::path::Path) -> crate::db::Pool {
+        let pool = crate::db::connect(&format!("sqlite://{}", dir.join("t.db").display()))
+            .await
+            .unwrap();
+        sqlx::raw_sql(
+            "INSERT INTO studies VALUES ('st', 's', NULL, 't');
+             INSERT INTO participants (id, study_id, code, created_at) VALUES ('pa', 'st', 'P1', 't');
+             INSERT INTO recordings (id, study_id, participant_id, sha256, size_bytes, storage_key, uploaded_at)
+                 VALUES ('re', 'st', 'pa', 'h', 1, 'k', 't');",
+        )
+        .execute(&pool)
+        .await
+        .unwrap();
+        pool
+    }
+
+    /// An analyze job requested at `requested` whose result (left/right turns at 90°, one turn
+    /// event, `walking_s`) was stored at `finished`.
+    async fn analysis(
+        pool: &crate::db::Pool,
+        job: &str,
+        result: &str,
+        requested: &str,
+        finished: &str,
+        (left, right, walking_s): (i64, i64, f64),
+    ) {
+        sqlx::query(
+            "INSERT INTO jobs (id, kind, study_id, recording_id, state, max_attempts, run_after_ms, params_json, \
+             algorithm_version, result_id, created_at, finished_at) \
+             VALUES (?, 'analyze', 'st', 're', 'succeeded', 5, 0, '{}', 'v', ?, ?, ?)",
+        )
+        .bind(job)
+        .bind(result)
+        .bind(requested)
+        .bind(finished)
+        .execute(pool)
+        .await
+        .unwrap();
+        sqlx::query(
+            "INSERT INTO results (id, job_id, recording_id, study_id, participant_id, algorithm_version, method, \
+             params_json, report_json, heading_key, samples, duration_s, walking_s, created_at) \
+             VALUES (?, ?, 're', 'st', 'pa', 'v', 'imu', '{}', '{}', 'k', 1, 1, ?, ?)",
+        )
+        .bind(result)
+        .bind(job)
+        .bind(walking_s)
+        .bind(finished)
+        .execute(pool)
+        .await
+        .unwrap();
+        sqlx::query("INSERT INTO result_counts VALUES (?, 90, ?, ?)")
+            .bind(result)
+            .bind(left)
+            .bind(right)
+            .execute(pool)
+            .await
+            .unwrap();
+        sqlx::query("INSERT INTO turn_events VALUES (?, 0, 90, 'left', 1.0, 2.0, 90.0)")
+            .bind(result)
+            .execute(pool)
+            .await
+            .unwrap();
+    }
+
+    /// The result id every "newest result" query picks: the result endpoint's default, the
+    /// first of the list and of a page, the summary's counts and the turn export.
+    async fn newest_everywhere(pool: &crate::db::Pool) -> (String, (i64, i64, f64)) {
+        let latest = latest_for_recording(pool, "re").await.unwrap().unwrap().id;
+        let listed = list_for_recording(pool, "re").await.unwrap()[0].id.clone();
+        let paged = page_for_recording(pool, "re", crate::db::Page { limit: 1, offset: 0 })
+            .await
+            .unwrap()[0]
+            .id
+            .clone();
+        let turns = turns_for_study(pool, "st").await.unwrap();
+        assert_eq!(turns.len(), 1, "one result's turns exported");
+        assert_eq!([&listed, &paged, &turns[0].result_id], [&latest; 3]);
+        let rows = crate::db::summaries::participant_levels(pool, "st", None, None)
+            .await
+            .unwrap();
+        assert_eq!(rows.len(), 1);
+        assert_eq!(rows[0].recordings, 1, "one result per recording pooled");
+        (latest, (rows[0].left_count, rows[0].right_count, rows[0].walking_s))
+    }
+
+    #[tokio::test]
+    async fn newest_result_is_the_analysis_requested_last_not_the_one_finished_last() {
+        let dir = tempfile::tempdir().unwrap();
+        let pool = database(dir.path()).await;
+        // A is requested first but finishes after B (another worker was faster, or A was
+        // retried). Its id also sorts after B's, so only the request order can pick B.
+        let (a, b) = ("rs-2", "rs-1");
+        analysis(
+            &pool,
+            "jo-a",
+            a,
+            "2026-01-01T10:00:00.000000Z",
+            "2026-01-01T11:00:00.000000Z",
+            (9, 1, 100.0),
+        )
+        .await;
+        analysis(
+            &pool,
+            "jo-b",
+            b,
+            "2026-01-01T10:05:00.000000Z",
+            "2026-01-01T10:30:00.000000Z",
+            (2, 8, 200.0),
+        )
+        .await;
+        assert_eq!(newest_everywhere(&pool).await, (b.to_string(), (2, 8, 200.0)));
+        let all: Vec<String> = list_for_recording(&pool, "re")
+            .await
+            .unwrap()
+            .into_iter()
+            .map(|r| r.id)
+            .collect();
+        assert_eq!(all, [b, a], "newest first");
+    }
+
+    #[tokio::test]
+    async fn analyses_requested_in_the_same_microsecond_go_by_insertion_order() {
+        let dir = tempfile::tempdir().unwrap();
+        let pool = database(dir.path()).await;
+        let at = "2026-01-01T10:00:00.000000Z";
+        analysis(&pool, "jo-z", "rs-z", at, "2026-01-01T10:02:00.000000Z", (1, 1, 10.0)).await;
+        analysis(&pool, "jo-a", "rs-a", at, "2026-01-01T10:01:00.000000Z", (0, 3, 30.0)).await;
+        assert_eq!(newest_everywhere(&pool).await, ("rs-a".to_string(), (0, 3, 30.0)));
+    }
 }

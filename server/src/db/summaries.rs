@@ -1,5 +1,6 @@
 //! Stored counts for the laterality summaries. Only the newest result of each recording counts
-//! (older re-analyses are kept but superseded).
+//! (older re-analyses are kept but superseded): the one whose analysis was requested last, by
+//! its job's `created_at` then rowid — the same order as `results::latest_for_recording`.
 
 use sqlx::SqliteExecutor;
 
@@ -39,8 +40,9 @@ pub async fn participant_levels(
          JOIN results r ON r.participant_id = p.id \
          JOIN result_counts c ON c.result_id = r.id \
          WHERE p.study_id = ? AND (? IS NULL OR p.cohort_id = ?) AND (? IS NULL OR p.id = ?) \
-         AND r.id = (SELECT r2.id FROM results r2 WHERE r2.recording_id = r.recording_id \
-                     ORDER BY r2.created_at DESC, r2.id DESC LIMIT 1) \
+         AND r.id = (SELECT r2.id FROM results r2 JOIN jobs j2 ON j2.id = r2.job_id \
+                     WHERE r2.recording_id = r.recording_id \
+                     ORDER BY j2.created_at DESC, j2.rowid DESC, r2.id DESC LIMIT 1) \
          GROUP BY p.id, c.level_deg \
          ORDER BY p.code, p.id, c.level_deg",
     )

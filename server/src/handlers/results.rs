@@ -13,7 +13,8 @@ use serde::Deserialize;
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[into_params(parameter_in = Query)]
 pub struct ResultQuery {
-    /// A specific result id (default: the newest result of the recording).
+    /// A specific result id (default: the newest result of the recording — the analysis
+    /// requested last, as in the summaries).
     pub result: Option<String>,
 }
 

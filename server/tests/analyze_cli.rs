@@ -71,3 +71,45 @@ fn the_table_lists_levels_in_numeric_order() {
         .collect();
     assert_eq!(levels, ["90", "180", "270", "360"], "{text}");
 }
+
+/// An output path that is one of the inputs is refused and the input stays as it was
+/// (review: `--heading-out rec.csv` replaced the recording with its heading, `convert --force`
+/// the raw file with CSV); parameters no analysis can use are refused by name.
+#[test]
+fn outputs_never_overwrite_inputs_and_bad_parameters_are_named() {
+    let walk = simulated_walk("overwrite");
+    let before = std::fs::read(&walk).unwrap();
+    let same = walk.parent().unwrap().join(".").join("walk.csv");
+    let o = run(&[
+        "analyze",
+        walk.to_str().unwrap(),
+        "--heading-out",
+        same.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("is the input file"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let o = run(&[
+        "convert",
+        walk.to_str().unwrap(),
+        "--out",
+        walk.to_str().unwrap(),
+        "--force",
+    ]);
+    assert!(!o.status.success());
+    assert_eq!(std::fs::read(&walk).unwrap(), before, "the recording is unchanged");
+
+    for (flag, value, says) in [
+        ("--beta", "NaN", "beta must be a positive number"),
+        ("--beta", "-1", "beta must be a positive number"),
+        ("--heading-rate-hz", "inf", "heading rate"),
+        ("--heading-rate-hz", "0", "heading rate"),
+    ] {
+        let o = run(&["analyze", walk.to_str().unwrap(), &format!("{flag}={value}")]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(says), "{flag} {value}: {err}");
+    }
+}

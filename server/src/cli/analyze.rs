@@ -106,6 +106,14 @@ impl<W: Write> Observer for HeadingCsv<W> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(out) = &args.heading_out {
+        let inputs: Vec<&std::path::Path> = [Some(&args.file), args.mapping.as_ref(), args.calibration.as_ref()]
+            .into_iter()
+            .flatten()
+            .map(|p| p.as_path())
+            .collect();
+        super::input::refuse_overwriting_input("--heading-out", out, &inputs)?;
+    }
     let config = args.config()?;
     // Parsing runs on a second thread, overlapping the sequential filter chain.
     let mut source = rotometer_core::source_thread::ThreadedSource::spawn(open_recording_mapped(
@@ -135,7 +143,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 return Err(anyhow::Error::new(e).context(format!("writing {}", tmp.display())));
             }
             obs.out.flush()?;
-            std::fs::rename(&tmp, path)?;
+            std::fs::rename(&tmp, path).with_context(|| {
+                let _ = std::fs::remove_file(&tmp);
+                format!("cannot write {}", path.display())
+            })?;
             report
         }
         None => analyze(&mut source, &config, &mut NoObserver)?,

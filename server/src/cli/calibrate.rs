@@ -45,6 +45,16 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let name = args.session.display().to_string();
+    let inputs: Vec<&std::path::Path> = [Some(&args.session), args.blocks.as_ref()]
+        .into_iter()
+        .flatten()
+        .map(|p| p.as_path())
+        .collect();
+    for (flag, out) in [("--out", &args.out), ("--report", &args.report)] {
+        if let Some(out) = out {
+            super::input::refuse_overwriting_input(flag, out, &inputs)?;
+        }
+    }
     let mut reader = super::input::open_recording(&args.session)?;
     // A session is a few minutes: held in memory (the fits need several passes over it).
     let samples = read_all(&mut reader)?;

@@ -52,6 +52,12 @@ fn partial_path(out: &Path) -> PathBuf {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let inputs: Vec<&Path> = [Some(&args.input), args.mapping.as_ref()]
+        .into_iter()
+        .flatten()
+        .map(|p| p.as_path())
+        .collect();
+    super::input::refuse_overwriting_input("--out", &args.out, &inputs)?;
     if args.out.exists() && !args.force {
         anyhow::bail!("{} exists; use --force to overwrite", args.out.display());
     }

@@ -162,6 +162,18 @@ fn write_session(path: &Path, seed: u64, device_id: String) -> anyhow::Result<()
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(scenario) = &args.scenario {
+        for (flag, out) in [
+            ("--out", &args.out),
+            ("--truth", &args.truth),
+            ("--calibration-out", &args.calibration_out),
+            ("--calibration-session-out", &args.calibration_session_out),
+        ] {
+            if let Some(out) = out {
+                super::input::refuse_overwriting_input(flag, out, &[scenario.as_path()])?;
+            }
+        }
+    }
     let sc = args.scenario()?;
     if args.print_scenario {
         let stdout = std::io::stdout();

@@ -98,7 +98,7 @@ pub async fn get(ex: impl SqliteExecutor<'_>, id: &str) -> sqlx::Result<Option<J
 
 /// Jobs of a recording, newest first.
 pub async fn list_for_recording(ex: impl SqliteExecutor<'_>, recording_id: &str) -> sqlx::Result<Vec<Job>> {
-    sqlx::query_as("SELECT * FROM jobs WHERE recording_id = ? ORDER BY created_at DESC, id")
+    sqlx::query_as("SELECT * FROM jobs WHERE recording_id = ? ORDER BY created_at DESC, rowid DESC")
         .bind(recording_id)
         .fetch_all(ex)
         .await
@@ -110,7 +110,7 @@ pub async fn page_for_recording(
     recording_id: &str,
     page: super::Page,
 ) -> sqlx::Result<Vec<Job>> {
-    sqlx::query_as("SELECT * FROM jobs WHERE recording_id = ? ORDER BY created_at DESC, id LIMIT ? OFFSET ?")
+    sqlx::query_as("SELECT * FROM jobs WHERE recording_id = ? ORDER BY created_at DESC, rowid DESC LIMIT ? OFFSET ?")
         .bind(recording_id)
         .bind(page.limit)
         .bind(page.offset)
@@ -127,7 +127,7 @@ pub async fn list_for_study(
 ) -> sqlx::Result<Vec<Job>> {
     sqlx::query_as(
         "SELECT * FROM jobs WHERE study_id = ? AND (? IS NULL OR state = ?) \
-         ORDER BY created_at DESC, id LIMIT ? OFFSET ?",
+         ORDER BY created_at DESC, rowid DESC LIMIT ? OFFSET ?",
     )
     .bind(study_id)
     .bind(state)

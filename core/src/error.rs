@@ -67,12 +67,10 @@ pub const MAX_LISTED_ISSUES: usize = 20;
 /// Why a recording could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
-    #[error("{file}: {source}")]
-    Io {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
+    /// The message carries the I/O error's text; it is not also exposed as `source()`, which
+    /// made `{:#}` print it twice ("…: Is a directory (os error 21): Is a directory (os error 21)").
+    #[error("{file}: {error}")]
+    Io { file: String, error: std::io::Error },
     /// The input is not usable; every reason found (up to [`MAX_LISTED_ISSUES`]) is listed.
     #[error("{file}: recording rejected, {total} problem(s):\n{}", list_issues(.issues, *.total))]
     Invalid {

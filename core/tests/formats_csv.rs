@@ -194,3 +194,20 @@ fn header_only_csv_is_an_error() {
     let e = open_err("time_ms,ax,ay,az,gx,gy,gz\n", Some(&simple_mapping("g")));
     assert!(e.contains("no data rows"), "{e}");
 }
+
+/// A huge field is quoted by its first 40 characters (review: a 300 MB field without a line
+/// end made a 300 MB error message), in the time column and in a sensor column.
+#[test]
+fn huge_bad_fields_are_quoted_short() {
+    let m = simple_mapping("g");
+    let junk = "x".repeat(1_000_000);
+    for row in [
+        format!("{junk},0.1,-0.2,1,0,0,0\n"),
+        format!("20,{junk},-0.2,1,0,0,0\n"),
+    ] {
+        let text = format!("{}{row}", simple_csv(3, 1.0));
+        let e = open_err(&text, Some(&m));
+        assert!(e.len() < 2_000, "{} bytes", e.len());
+        assert!(e.contains(&format!("{}…", "x".repeat(40))), "{e}");
+    }
+}

@@ -113,3 +113,20 @@ fn outputs_never_overwrite_inputs_and_bad_parameters_are_named() {
         assert!(!o.status.success() && err.contains(says), "{flag} {value}: {err}");
     }
 }
+
+/// An I/O error is said once (was "…: Is a directory (os error 21): Is a directory (os error
+/// 21)"), and a bad mapping's file is named once.
+#[test]
+fn io_errors_are_said_once() {
+    let dir = std::env::temp_dir().join(format!("rotometer-analyze-cli-dir-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let o = run(&["analyze", dir.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert_eq!(err.matches("os error").count(), 1, "{err}");
+    let missing = dir.join("missing-mapping.json");
+    let o = run(&["analyze", dir.to_str().unwrap(), "--mapping", missing.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.matches("missing-mapping.json").count(), 1, "{err}");
+    assert_eq!(err.matches("os error").count(), 1, "{err}");
+}

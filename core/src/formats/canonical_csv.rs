@@ -98,7 +98,7 @@ impl<R: Read> CanonicalCsvReader<R> {
     fn io_err(&self, e: std::io::Error) -> ReadError {
         ReadError::Io {
             file: self.meta.source.clone(),
-            source: e,
+            error: e,
         }
     }
 
@@ -301,7 +301,7 @@ impl<R: Read> CanonicalCsvReader<R> {
                 Ok(v) if v.is_finite() => vals[field] = v,
                 Ok(v) => errs.push((Some(field), format!("value {v} is not finite"))),
                 Err(_) => {
-                    let shown = String::from_utf8_lossy(raw).chars().take(40).collect::<String>();
+                    let shown = super::shown(raw);
                     let reason = if raw.iter().all(u8::is_ascii_whitespace) {
                         "empty value".to_string()
                     } else {

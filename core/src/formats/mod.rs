@@ -14,6 +14,20 @@ pub mod timefmt;
 pub mod warnings;
 
 mod canonical_bridge;
+
+/// A field's text as an error message quotes it: at most [`SHOWN_CHARS`] characters, then `…`.
+/// A 300 MB field without a line end made a 300 MB message.
+pub(crate) fn shown(raw: &[u8]) -> String {
+    let text = String::from_utf8_lossy(raw);
+    let mut out: String = text.chars().take(SHOWN_CHARS).collect();
+    if text.chars().nth(SHOWN_CHARS).is_some() {
+        out.push('…');
+    }
+    out
+}
+
+/// Characters of a field quoted in an error message.
+pub(crate) const SHOWN_CHARS: usize = 40;
 mod line_check;
 mod plain_decimal;
 
@@ -64,7 +78,7 @@ pub fn io_error(file: &str, e: std::io::Error) -> ReadError {
     }
     ReadError::Io {
         file: file.to_string(),
-        source: e,
+        error: e,
     }
 }
 

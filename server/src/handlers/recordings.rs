@@ -118,7 +118,7 @@ pub fn read_error(e: ReadError) -> ApiError {
             }
         }
         ReadError::Unsupported { file, reason } => single(format!("{file}: {reason}"), file, reason),
-        ReadError::Io { file, source } => single(format!("{file}: {source}"), file, source.to_string()),
+        ReadError::Io { file, error } => single(format!("{file}: {error}"), file, error.to_string()),
     }
 }
 

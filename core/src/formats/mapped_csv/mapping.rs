@@ -106,12 +106,9 @@ pub struct Mapping {
 /// Why a mapping could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum MappingError {
-    #[error("{file}: cannot read the mapping: {source}")]
-    Io {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
+    /// The I/O error's text is in the message, not also in `source()` (see `ReadError::Io`).
+    #[error("{file}: cannot read the mapping: {error}")]
+    Io { file: String, error: std::io::Error },
     #[error("{file}: invalid mapping: {reason}")]
     Invalid { file: String, reason: String },
 }
@@ -133,9 +130,9 @@ impl Mapping {
     /// Reads and parses a mapping file.
     pub fn from_path(path: &Path) -> Result<Self, MappingError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| MappingError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| MappingError::Io {
             file: name.clone(),
-            source,
+            error,
         })?;
         Self::from_json(&text, &name)
     }
@@ -159,13 +156,24 @@ impl Mapping {
             (TimeForm::SampleIndex, None) => {
                 return Err("time.form \"sample_index\" needs time.rate_hz (samples per second)".into());
             }
-            (_, Some(r)) if !(r.is_finite() && r > 0.0) => {
-                return Err(format!("time.rate_hz must be a positive number of Hz, got {r}"));
+            (_, Some(r)) if !(r.is_finite() && (1.0..=crate::checks::MAX_SAMPLE_RATE_HZ).contains(&r)) => {
+                return Err(format!(
+                    "time.rate_hz must be between 1 and {} Hz (a logger's sample rate), got {r}",
+                    crate::checks::MAX_SAMPLE_RATE_HZ
+                ));
             }
             _ => {}
         }
         if self.time.column.is_none() && self.time.form != TimeForm::SampleIndex {
             return Err("time.column is required unless time.form is \"sample_index\"".into());
+        }
+        // One column read as two channels (x copied into y and z, or time read as acc)
+        // would be analysed without a word: the counts changed, nothing said why.
+        let columns = self.columns();
+        for (i, (role, c)) in columns.iter().enumerate() {
+            if let Some((first, _)) = columns[..i].iter().find(|(_, d)| d == c) {
+                return Err(format!("column {c} is mapped twice: as {first} and as {role}"));
+            }
         }
         if !self.header {
             if self.units_row {
@@ -289,5 +297,25 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("tme"), "{e}");
+        let e = Mapping::from_json(
+            r#"{"time": {"column": "t", "form": "seconds"},
+                "acc": {"columns": ["ax", "ax", "az"], "unit": "g"}}"#,
+            "m.json",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("column 'ax' is mapped twice: as acc_x and as acc_y"), "{e}");
+        for rate in ["1e-300", "0.5", "1e300"] {
+            let e = Mapping::from_json(
+                &format!(
+                    r#"{{"time": {{"column": "n", "form": "sample_index", "rate_hz": {rate}}},
+                        "acc": {{"columns": [1, 2, 3], "unit": "g"}}}}"#
+                ),
+                "m.json",
+            )
+            .unwrap_err()
+            .to_string();
+            assert!(e.contains("between 1 and 10000 Hz"), "{rate}: {e}");
+        }
     }
 }

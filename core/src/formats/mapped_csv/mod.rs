@@ -438,7 +438,7 @@ impl<R: Read> MappedCsvReader<R> {
         }
         match fast_float2::parse::<f64, _>(t) {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(format!("{:?} is not a finite number", String::from_utf8_lossy(t))),
+            _ => Err(format!("{:?} is not a finite number", crate::formats::shown(t))),
         }
     }
 

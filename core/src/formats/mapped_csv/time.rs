@@ -24,7 +24,7 @@ fn number(field: &[u8]) -> Result<f64, String> {
     }
     match fast_float2::parse::<f64, _>(t) {
         Ok(v) if v.is_finite() => Ok(v),
-        _ => Err(format!("time value {:?} is not a number", String::from_utf8_lossy(t))),
+        _ => Err(format!("time value {:?} is not a number", crate::formats::shown(t))),
     }
 }
 
@@ -38,17 +38,25 @@ fn iso_ns(text: &str) -> Result<i128, String> {
             .rfind(['+', '-'])
             .is_some_and(|p| p > 10 && text[..p].contains(['T', 't', ' ']));
     if has_offset {
-        text.parse::<Timestamp>()
-            .map(|t| t.as_nanosecond())
-            .map_err(|e| format!("time value {text:?} is not ISO-8601: {e}"))
+        text.parse::<Timestamp>().map(|t| t.as_nanosecond()).map_err(|e| {
+            format!(
+                "time value {:?} is not ISO-8601: {e}",
+                crate::formats::shown(text.as_bytes())
+            )
+        })
     } else {
-        let dt: DateTime = text
-            .parse()
-            .map_err(|e| format!("time value {text:?} is not ISO-8601: {e}"))?;
-        Offset::UTC
-            .to_timestamp(dt)
-            .map(|t| t.as_nanosecond())
-            .map_err(|e| format!("time value {text:?} is out of range: {e}"))
+        let dt: DateTime = text.parse().map_err(|e| {
+            format!(
+                "time value {:?} is not ISO-8601: {e}",
+                crate::formats::shown(text.as_bytes())
+            )
+        })?;
+        Offset::UTC.to_timestamp(dt).map(|t| t.as_nanosecond()).map_err(|e| {
+            format!(
+                "time value {:?} is out of range: {e}",
+                crate::formats::shown(text.as_bytes())
+            )
+        })
     }
 }
 

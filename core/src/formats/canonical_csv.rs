@@ -159,6 +159,20 @@ impl<R: Read> CanonicalCsvReader<R> {
                     if self.buf[end - 1] == b'\r' {
                         end -= 1;
                     }
+                    // Every writer ends its lines, the last one too: a file that stops inside
+                    // a line may have been cut, and the cut can leave a valid number (-16.385
+                    // read as -16.3). Read as it is, and said.
+                    if !self.buf[start..end].iter().all(u8::is_ascii_whitespace) {
+                        self.warnings.push(Warning {
+                            kind: "no_final_line_end".into(),
+                            message: format!(
+                                "{}: the last line ({}) has no line end: the file may have been cut short, and that line's last value with it",
+                                self.meta.source,
+                                self.line
+                            ),
+                            t_s: None,
+                        });
+                    }
                     return Ok(Some((start, end)));
                 }
                 return Ok(None);
@@ -541,6 +555,26 @@ mod tests {
             read("t_s,acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps\n0,0,0,1,0,0,0\n1,0,0,1,0,0,0").unwrap();
         assert_eq!(s7.len(), 2);
         assert_eq!(s7[0].mag_ut, None);
+    }
+
+    /// A file that stops inside its last line is read, with a warning naming the line (a cut
+    /// can leave a valid number: -16.385 read as -16.3); a file whose lines all end has none.
+    #[test]
+    fn a_last_line_without_line_end_is_warned_about() {
+        let h = "t_s,acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps\n";
+        for (text, warned) in [
+            (format!("{h}0,0,0,1,0,0,0\n1,0,0,1,0,0,-16.3"), true),
+            (format!("{h}0,0,0,1,0,0,0\n1,0,0,1,0,0,-16.385\n"), false),
+            (format!("{h}0,0,0,1,0,0,0\r\n1,0,0,1,0,0,-16.385\r\n"), false),
+        ] {
+            let mut r = CanonicalCsvReader::new(text.as_bytes(), "cut.csv").unwrap();
+            assert_eq!(read_all(&mut r).unwrap().len(), 2);
+            let w: Vec<_> = r.warnings().iter().filter(|w| w.kind == "no_final_line_end").collect();
+            assert_eq!(w.len(), warned as usize, "{text:?}");
+            if warned {
+                assert!(w[0].message.contains("last line (3)"), "{}", w[0].message);
+            }
+        }
     }
 
     /// Found in review: detection skipped a byte-order mark and quotes around the column names

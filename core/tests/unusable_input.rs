@@ -168,3 +168,28 @@ fn parameters_no_analysis_can_use_are_refused() {
     };
     assert!(run(walking(1_000, 100.0, |i| i as f64 / 100.0), &fine).is_ok());
 }
+
+/// A given mounting under which gravity does not point up is warned about (review: the
+/// shared sample with `--mounting x,y,z` gave 0 walking and 0 turns without a word); the
+/// right one, and automatic detection, are not.
+#[test]
+fn a_given_mounting_against_gravity_is_warned_about() {
+    use rotometer_core::mounting::MountingSpec;
+    let warned = |mounting: &str| {
+        let config = AnalysisConfig {
+            mounting: mounting.parse::<MountingSpec>().unwrap(),
+            ..AnalysisConfig::default()
+        };
+        let report = run(walking(3_000, 100.0, |i| i as f64 / 100.0), &config).unwrap();
+        report
+            .input
+            .warnings
+            .iter()
+            .filter(|w| w.kind == "mounting_contradicts_gravity")
+            .count()
+    };
+    // The samples have gravity on sensor +x.
+    assert_eq!(warned("x,y,z"), 1);
+    assert_eq!(warned("-z,y,x"), 0);
+    assert_eq!(warned("auto"), 0);
+}

@@ -109,6 +109,12 @@ pub(super) fn run<S: SampleSource + ?Sized>(
             "auto (vertical axis from mean gravity)".to_string(),
         ),
     };
+    // A given mounting that puts gravity anywhere but up (the device's default mounting for
+    // another placement, a typo) makes every sample look like lying down: no walking, no
+    // turns, and no error. Judged from the same mean gravity automatic detection uses.
+    let mounting_warning = matches!(config.mounting, MountingSpec::Fixed(_))
+        .then(|| mounting_contradicts_gravity(&mounting, prefix.mean_gravity()))
+        .flatten();
     let initial_offset = match bias_mode {
         GyroBiasMode::Auto | GyroBiasMode::Track => prefix.gyro_offset(),
         GyroBiasMode::Off => None,
@@ -175,6 +181,7 @@ pub(super) fn run<S: SampleSource + ?Sized>(
 
     checks.unit_issues(&file, meta.has_gyroscope).into_result(&file)?;
     let mut warnings = src.warnings().to_vec();
+    warnings.extend(mounting_warning);
     warnings.extend(checks.magnetometer_warning());
     // A profile written with `calibrate --force` carries its failing verdict: say so.
     if let Some(p) = config.calibration.as_ref().filter(|_| applier.is_some())
@@ -658,4 +665,29 @@ fn count_gated(counters: &mut TurnCounters, turns: &mut Vec<TurnEvent>, g: Gated
     if g.inside {
         counters.push(g.t_s, g.heading_deg, turns);
     }
+}
+
+/// Least share of the mean gravity a given mounting must put on body +z (up) not to be warned
+/// about: cos 60°. An upright trunk leans forward by at most a few tens of degrees.
+const MOUNTING_MIN_UP_SHARE: f64 = 0.5;
+
+/// The warning for a given mounting under which the recording's mean gravity does not point
+/// up (body +z), `None` when it does (or there is no gravity to judge by).
+fn mounting_contradicts_gravity(
+    mounting: &Mounting,
+    mean_gravity_g: crate::sample::Vec3,
+) -> Option<crate::error::Warning> {
+    let n = crate::sample::norm(mean_gravity_g);
+    if n.is_nan() || n <= 0.1 {
+        return None;
+    }
+    let up = mounting.to_body(mean_gravity_g)[2] / n;
+    (up < MOUNTING_MIN_UP_SHARE).then(|| crate::error::Warning {
+        kind: "mounting_contradicts_gravity".into(),
+        message: format!(
+            "with the given mounting, gravity points {:.0}° away from body up (+z) on average: the sensor's vertical axis is probably another one (--mounting auto detects it); walking and turns are judged about the wrong axis",
+            up.clamp(-1.0, 1.0).acos().to_degrees()
+        ),
+        t_s: None,
+    })
 }

@@ -44,6 +44,19 @@ pub const MAX_RECORDING_SPAN_S: f64 = 31.0 * 86_400.0;
 /// Fastest plausible mean sample rate, Hz: a time column in hours or ms·10⁻³ labelled `t_s`
 /// gives absurd rates, and a filter integrating microsecond steps would see no rotation.
 pub const MAX_SAMPLE_RATE_HZ: f64 = 10_000.0;
+/// Relative slack on the gap limit: a time step is a gap when it exceeds `max_gap_s` by more
+/// than rounding. Timestamps written in decimal are not exact binary fractions: at 10 Hz half
+/// the steps of `0, 0.1, 0.2, …` come out above 0.1 (0.7 − 0.6 = 0.10000000000000009), and
+/// each was taken for a gap (the filter restarted, the counters reset).
+pub const GAP_RELATIVE_SLACK: f64 = 1e-6;
+
+/// The step above which two samples are separated by a gap, for a gap limit of `max_gap_s`
+/// (the pipeline and the walking detector compare with the same).
+#[inline]
+pub fn gap_limit_s(max_gap_s: f64) -> f64 {
+    max_gap_s * (1.0 + GAP_RELATIVE_SLACK)
+}
+
 /// Intervals a recording needs before its time column is judged by the rate checks.
 pub const TIME_CHECK_MIN_INTERVALS: u64 = 100;
 
@@ -64,8 +77,10 @@ pub fn readable(x: f64) -> String {
 pub fn mostly_gaps(gaps: u64, intervals: u64, max_gap_s: f64) -> Option<String> {
     (gaps >= TIME_CHECK_MIN_INTERVALS && gaps > intervals).then(|| {
         format!(
-            "{gaps} of the first {} sample intervals are longer than the {max_gap_s} s gap limit: the time column does not look like seconds at a sensor's rate (milliseconds or a sample index labelled t_s?)",
-            gaps + intervals
+            "{gaps} of the first {} sample intervals are longer than the {} s gap limit: the time column does not look like seconds at a sensor's rate (milliseconds or a sample index labelled t_s?), or the rate is at or below 1/{} Hz (then raise --max-gap-s)",
+            gaps + intervals,
+            readable(max_gap_s),
+            readable(max_gap_s)
         )
     })
 }
@@ -100,13 +115,21 @@ struct RangeTally {
 }
 
 impl RangeTally {
-    #[inline]
+    /// Counts a sample with some |component| above `max` (±inf too; NaN never gets here).
+    /// The test is three compares on the per-sample path; the tally itself is out of line.
+    #[inline(always)]
     fn check(&mut self, t_s: f64, v: [f64; 3], max: f64) {
-        let worst = v[0].abs().max(v[1].abs()).max(v[2].abs());
-        if worst > max {
-            self.samples += 1;
-            self.first.get_or_insert(OutOfRange { t_s, value: worst });
+        let [x, y, z] = v.map(f64::abs);
+        if (x > max) | (y > max) | (z > max) {
+            self.count(t_s, x.max(y).max(z));
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn count(&mut self, t_s: f64, worst: f64) {
+        self.samples += 1;
+        self.first.get_or_insert(OutOfRange { t_s, value: worst });
     }
 }
 
@@ -141,7 +164,7 @@ pub struct PlausibilityCheck {
 const NORM_STRIDE: u64 = 4;
 
 impl PlausibilityCheck {
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, s: &Sample) {
         self.seen += 1;
         let sampled = self.seen % NORM_STRIDE == 1;
@@ -151,14 +174,19 @@ impl PlausibilityCheck {
             self.acc_norm_sum += a;
             self.acc_norm_sq_sum += a * a;
         }
-        let g = s.gyr_dps[0].abs().max(s.gyr_dps[1].abs()).max(s.gyr_dps[2].abs());
+        // Compares and branches rather than `f64::max` chains: `max` handles NaN with
+        // several instructions each (+3.7 % of the day's instructions in a first version).
+        let [x, y, z] = s.gyr_dps.map(f64::abs);
+        let mut g = if x > y { x } else { y };
+        if z > g {
+            g = z;
+        }
         if g > self.gyr_max_abs_dps {
             self.gyr_max_abs_dps = g;
         }
         self.gyr_fast += (g >= GYRO_MAX_LOOKS_LIKE_RAD_DPS) as u64;
-        // NaN never reaches here (the readers refuse non-finite values); ±inf does fail it.
         if g > GYRO_RANGE_MAX_DPS {
-            self.gyr_range.check(s.t_s, s.gyr_dps, GYRO_RANGE_MAX_DPS);
+            self.gyr_range.count(s.t_s, g);
         }
         self.acc_range.check(s.t_s, s.acc_g, ACC_RANGE_MAX_G);
         if let Some(m) = s.mag_ut {

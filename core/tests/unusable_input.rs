@@ -193,3 +193,46 @@ fn a_given_mounting_against_gravity_is_warned_about() {
     assert_eq!(warned("-z,y,x"), 0);
     assert_eq!(warned("auto"), 0);
 }
+
+/// Second review of the checks above: 10 Hz timestamps written in decimal are not "mostly
+/// gaps" (0.7 − 0.6 > 0.1 in binary: half the steps had been gaps); a recording that goes on
+/// past 31 days is refused with or without a gap after day 31 (as the upload check refuses
+/// it); a correct mounting of a recording that starts lying still is not warned about.
+#[test]
+fn second_review_of_the_input_checks() {
+    let ten_hz = walking(2_000, 10.0, |i| format!("{:.1}", i as f64 / 10.0).parse().unwrap());
+    let report = run(ten_hz, &AnalysisConfig::default()).unwrap();
+    assert!(report.input.gaps.is_empty(), "{} gaps", report.input.gaps.len());
+
+    let day_s = 86_400.0;
+    let long = walking(3_000, 100.0, |i| {
+        let t = i as f64 / 100.0;
+        if i >= 1_000 { t + 31.0 * day_s - 15.0 } else { t }
+    });
+    let reason = unusable_reason(run(long, &AnalysisConfig::default()));
+    assert!(reason.contains("goes on past 31 days"), "{reason}");
+
+    let mut samples: Vec<Sample> = (0..30_000)
+        .map(|i| Sample {
+            t_s: i as f64 / 100.0,
+            acc_g: [0.0, 1.0, 0.0],
+            gyr_dps: [0.0; 3],
+            mag_ut: None,
+        })
+        .collect();
+    samples.extend(walking(6_000, 100.0, |i| 300.0 + i as f64 / 100.0));
+    let config = AnalysisConfig {
+        mounting: "-z,y,x".parse().unwrap(),
+        ..AnalysisConfig::default()
+    };
+    let report = run(samples, &config).unwrap();
+    assert!(
+        !report
+            .input
+            .warnings
+            .iter()
+            .any(|w| w.kind == "mounting_contradicts_gravity"),
+        "{:?}",
+        report.input.warnings
+    );
+}

@@ -123,7 +123,7 @@ impl WalkingDetector {
         match self.last_t_s {
             None => self.start_epoch(t_s),
             Some(last) if t_s < last => return,
-            Some(last) if t_s - last > self.p.max_gap_s => {
+            Some(last) if t_s - last > crate::checks::gap_limit_s(self.p.max_gap_s) => {
                 self.gap(last, t_s);
                 self.start_epoch(t_s);
             }

@@ -111,6 +111,14 @@ impl PrefixCollector {
     /// Mean gravity direction for mounting detection: over moving windows when there are at
     /// least [`MIN_MOVING_FOR_MOUNTING_S`] of them (a sensor lying on a table before it is worn
     /// would mislead), else over the whole prefix.
+    /// Mean gravity over the moving windows, once there are [`MIN_MOVING_FOR_MOUNTING_S`] of
+    /// them (`None` before: a still prefix says nothing about how the sensor is worn).
+    pub fn moving_gravity(&self) -> Option<Vec3> {
+        self.moving
+            .mean()
+            .filter(|_| self.moving.moving_s >= MIN_MOVING_FOR_MOUNTING_S)
+    }
+
     pub fn mean_gravity(&self) -> Vec3 {
         match self.moving.mean() {
             Some(m) if self.moving.moving_s >= MIN_MOVING_FOR_MOUNTING_S => m,

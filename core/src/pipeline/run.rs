@@ -112,9 +112,12 @@ pub(super) fn run<S: SampleSource + ?Sized>(
     // A given mounting that puts gravity anywhere but up (the device's default mounting for
     // another placement, a typo) makes every sample look like lying down: no walking, no
     // turns, and no error. Judged from the same mean gravity automatic detection uses.
-    let mounting_warning = matches!(config.mounting, MountingSpec::Fixed(_))
-        .then(|| mounting_contradicts_gravity(&mounting, prefix.mean_gravity()))
-        .flatten();
+    // Only from moving windows: a recording that starts lying down (at night) has gravity
+    // sideways in a correct mounting.
+    let mounting_warning = match (&config.mounting, prefix.moving_gravity()) {
+        (MountingSpec::Fixed(_), Some(g)) => mounting_contradicts_gravity(&mounting, g),
+        _ => None,
+    };
     let initial_offset = match bias_mode {
         GyroBiasMode::Auto | GyroBiasMode::Track => prefix.gyro_offset(),
         GyroBiasMode::Off => None,
@@ -217,6 +220,8 @@ struct Processor {
     released: Vec<Sample>,
     bias_mode: GyroBiasMode,
     max_gap_s: f64,
+    /// `max_gap_s` with the rounding slack of [`crate::checks::gap_limit_s`]: what is compared.
+    gap_limit_s: f64,
     prev_t: Option<f64>,
     first_t: f64,
     samples: u64,
@@ -288,6 +293,7 @@ impl Processor {
             released: Vec::new(),
             bias_mode,
             max_gap_s: config.max_gap_s,
+            gap_limit_s: crate::checks::gap_limit_s(config.max_gap_s),
             prev_t: None,
             first_t: 0.0,
             samples: 0,
@@ -311,8 +317,17 @@ impl Processor {
         })
     }
 
-    /// The error for a recording found unusable while streaming, if it was.
+    /// The error for a recording found unusable while streaming, if it was. Also judges the
+    /// span of a recording without gaps (once per block: the per-sample path stays as it is),
+    /// so a recording longer than [`crate::checks::MAX_RECORDING_SPAN_S`] is refused whether
+    /// or not it has a gap after day 31 — as the server's upload check refuses it.
     fn stop_if_unusable(&mut self, file: &str) -> Result<(), AnalysisError> {
+        if self.unusable.is_none()
+            && let Some(last) = self.prev_t
+            && last - self.first_t > crate::checks::MAX_RECORDING_SPAN_S
+        {
+            self.unusable = Some(span_problem(last, last, self.first_t));
+        }
         match self.unusable.take() {
             None => Ok(()),
             Some(reason) => Err(AnalysisError::Unusable {
@@ -333,13 +348,7 @@ impl Processor {
             return true;
         }
         if t_s - self.first_t > MAX_RECORDING_SPAN_S {
-            self.unusable = Some(format!(
-                "the time jumps from {} s to {} s, {} days after the first sample: beyond the {:.0} days one recording may span (a corrupt timestamp?)",
-                crate::checks::readable(prev_s),
-                crate::checks::readable(t_s),
-                crate::checks::readable(((t_s - self.first_t) / 86_400.0).round()),
-                MAX_RECORDING_SPAN_S / 86_400.0
-            ));
+            self.unusable = Some(span_problem(prev_s, t_s, self.first_t));
         } else {
             self.unusable = mostly_gaps(self.gaps.len() as u64 + 1, self.intervals, self.max_gap_s);
         }
@@ -422,7 +431,7 @@ impl Processor {
                 // A recording found unusable stops here, before `prev_t` moves on: every later
                 // sample is again more than a gap after `prev_t` and comes back here, so
                 // nothing after it is processed.
-                if dt > self.max_gap_s && self.gap_makes_unusable(prev, s.t_s) {
+                if dt > self.gap_limit_s && self.gap_makes_unusable(prev, s.t_s) {
                     return;
                 }
                 if self.reinitialise {
@@ -431,7 +440,7 @@ impl Processor {
                     self.filter.initialise(body.acc_g, body.mag_ut);
                     break_heading = true;
                     reset_counters = true;
-                } else if dt > self.max_gap_s {
+                } else if dt > self.gap_limit_s {
                     // Nothing is integrated across a gap: restart the filter from this sample's
                     // gravity (and field), keep the heading's value, reset turns in progress.
                     self.gaps.push(Gap {
@@ -690,4 +699,24 @@ fn mounting_contradicts_gravity(
         ),
         t_s: None,
     })
+}
+
+/// Why a recording spanning beyond [`crate::checks::MAX_RECORDING_SPAN_S`] is refused: a jump
+/// (a corrupt timestamp) or a recording simply longer than one may be.
+fn span_problem(prev_s: f64, t_s: f64, first_s: f64) -> String {
+    use crate::checks::{MAX_RECORDING_SPAN_S, readable};
+    let days = readable(((t_s - first_s) / 86_400.0).round());
+    let limit = MAX_RECORDING_SPAN_S / 86_400.0;
+    if t_s - prev_s > MAX_RECORDING_SPAN_S / 2.0 {
+        format!(
+            "the time jumps from {} s to {} s, {days} days after the first sample: beyond the {limit:.0} days one recording may span (a corrupt timestamp?)",
+            readable(prev_s),
+            readable(t_s)
+        )
+    } else {
+        format!(
+            "the recording goes on past {days} days (t = {} s): beyond the {limit:.0} days one recording may span; split it",
+            readable(t_s)
+        )
+    }
 }

@@ -97,6 +97,21 @@ fn corrupt_gzip_and_unknown_content_are_errors() {
     }
     .to_string();
     assert!(err.starts_with("broken.gz"), "{err}");
+    // A gzip cut short says so (was only the decoder's "incomplete deflate stream").
+    let text: String = (0..2_000)
+        .map(|i| format!("{},0,0,1,0,0,0\n", i as f64 / 100.0))
+        .collect();
+    let mut cut = gzip(format!("t_s,acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps\n{text}").as_bytes());
+    cut.truncate(cut.len() / 2);
+    let err = match open_reader(Cursor::new(cut), "cut.csv.gz", None) {
+        Ok(mut s) => read_all(&mut s).map(|_| ()).unwrap_err(),
+        Err(e) => e,
+    }
+    .to_string();
+    assert!(
+        err.contains("end early or are damaged") && err.contains("truncated"),
+        "{err}"
+    );
     let Err(err) = open_reader(Cursor::new(vec![0u8, 1, 2, 3, 0xfe]), "blob", None) else {
         panic!("binary junk must not open")
     };

@@ -148,7 +148,18 @@ impl Decompressor {
 
 impl Read for Decompressor {
     fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
-        let n = self.inner.read(buf)?;
+        // The decoders' own words ("incomplete deflate stream") do not say what happened to
+        // the file: say it, with where.
+        let n = self.inner.read(buf).map_err(|e| {
+            io::Error::new(
+                e.kind(),
+                format!(
+                    "the {} data end early or are damaged after {} compressed bytes ({e}): the file is probably truncated or corrupt",
+                    self.kind.name(),
+                    self.compressed.load(Ordering::Relaxed)
+                ),
+            )
+        })?;
         self.out_bytes += n as u64;
         let compressed = self.compressed.load(Ordering::Relaxed).max(1);
         let ratio = self.out_bytes as f64 / compressed as f64;

@@ -41,6 +41,29 @@ pub const GYRO_FAST_MIN_SAMPLES: u64 = 3;
 /// A time jump beyond it is a corrupt timestamp, and would make the decimated heading series
 /// (which covers gaps) grow without bound.
 pub const MAX_RECORDING_SPAN_S: f64 = 31.0 * 86_400.0;
+/// Why a recording reaching `t_s` (after a sample at `prev_s`; the first at `first_s`) cannot
+/// be analysed: beyond [`MAX_RECORDING_SPAN_S`], by a jump (a corrupt timestamp) or by going on
+/// too long. `None` within the span. The pipeline and the server's upload check both use it.
+pub fn span_problem(prev_s: f64, t_s: f64, first_s: f64) -> Option<String> {
+    if t_s - first_s <= MAX_RECORDING_SPAN_S {
+        return None;
+    }
+    let days = readable(((t_s - first_s) / 86_400.0).round());
+    let limit = MAX_RECORDING_SPAN_S / 86_400.0;
+    Some(if t_s - prev_s > MAX_RECORDING_SPAN_S / 2.0 {
+        format!(
+            "the time jumps from {} s to {} s, {days} days after the first sample: beyond the {limit:.0} days one recording may span (a corrupt timestamp?)",
+            readable(prev_s),
+            readable(t_s)
+        )
+    } else {
+        format!(
+            "the recording goes on past {days} days (t = {} s): beyond the {limit:.0} days one recording may span (a corrupt timestamp, or split it)",
+            readable(t_s)
+        )
+    })
+}
+
 /// Fastest plausible mean sample rate, Hz: a time column in hours or ms·10⁻³ labelled `t_s`
 /// gives absurd rates, and a filter integrating microsecond steps would see no rotation.
 pub const MAX_SAMPLE_RATE_HZ: f64 = 10_000.0;

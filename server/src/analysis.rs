@@ -132,14 +132,11 @@ fn inspect_source(mut src: BoxedSource, name: &str, max_samples: Option<u64>) ->
     let duration_s = last_t - first_t.unwrap_or(last_t);
     // The one recording-level check the sample times alone decide: the analysis would refuse
     // this recording after the upload (`rotometer_core::checks::MAX_RECORDING_SPAN_S`).
-    if duration_s > rotometer_core::checks::MAX_RECORDING_SPAN_S {
+    // (The sample times between blocks are not kept: a jump is reported as the span it makes.)
+    if let Some(reason) = rotometer_core::checks::span_problem(last_t, last_t, first_t.unwrap_or(last_t)) {
         return Err(ReadError::Unsupported {
             file: name.to_string(),
-            reason: format!(
-                "the samples span {} days, more than the {:.0} days one recording may cover (a corrupt timestamp?)",
-                rotometer_core::checks::readable((duration_s / 86_400.0).round()),
-                rotometer_core::checks::MAX_RECORDING_SPAN_S / 86_400.0
-            ),
+            reason,
         });
     }
     let meta = src.meta();

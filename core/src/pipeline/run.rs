@@ -324,9 +324,8 @@ impl Processor {
     fn stop_if_unusable(&mut self, file: &str) -> Result<(), AnalysisError> {
         if self.unusable.is_none()
             && let Some(last) = self.prev_t
-            && last - self.first_t > crate::checks::MAX_RECORDING_SPAN_S
         {
-            self.unusable = Some(span_problem(last, last, self.first_t));
+            self.unusable = crate::checks::span_problem(last, last, self.first_t);
         }
         match self.unusable.take() {
             None => Ok(()),
@@ -343,14 +342,10 @@ impl Processor {
     #[cold]
     #[inline(never)]
     fn gap_makes_unusable(&mut self, prev_s: f64, t_s: f64) -> bool {
-        use crate::checks::{MAX_RECORDING_SPAN_S, mostly_gaps};
-        if self.unusable.is_some() {
-            return true;
-        }
-        if t_s - self.first_t > MAX_RECORDING_SPAN_S {
-            self.unusable = Some(span_problem(prev_s, t_s, self.first_t));
-        } else {
-            self.unusable = mostly_gaps(self.gaps.len() as u64 + 1, self.intervals, self.max_gap_s);
+        use crate::checks::{mostly_gaps, span_problem};
+        if self.unusable.is_none() {
+            self.unusable = span_problem(prev_s, t_s, self.first_t)
+                .or_else(|| mostly_gaps(self.gaps.len() as u64 + 1, self.intervals, self.max_gap_s));
         }
         self.unusable.is_some()
     }
@@ -699,24 +694,4 @@ fn mounting_contradicts_gravity(
         ),
         t_s: None,
     })
-}
-
-/// Why a recording spanning beyond [`crate::checks::MAX_RECORDING_SPAN_S`] is refused: a jump
-/// (a corrupt timestamp) or a recording simply longer than one may be.
-fn span_problem(prev_s: f64, t_s: f64, first_s: f64) -> String {
-    use crate::checks::{MAX_RECORDING_SPAN_S, readable};
-    let days = readable(((t_s - first_s) / 86_400.0).round());
-    let limit = MAX_RECORDING_SPAN_S / 86_400.0;
-    if t_s - prev_s > MAX_RECORDING_SPAN_S / 2.0 {
-        format!(
-            "the time jumps from {} s to {} s, {days} days after the first sample: beyond the {limit:.0} days one recording may span (a corrupt timestamp?)",
-            readable(prev_s),
-            readable(t_s)
-        )
-    } else {
-        format!(
-            "the recording goes on past {days} days (t = {} s): beyond the {limit:.0} days one recording may span; split it",
-            readable(t_s)
-        )
-    }
 }

@@ -54,23 +54,9 @@ fn classify(measured: &[TurnEvent], truth: &[TurnEvent]) -> [(u64, u64); 4] {
 
 /// The profile a user would get: a simulated cube session of the device, through `calibrate`.
 fn profile_from_session(sensor: &rotometer_core::sim::SensorErrors, seed: u64) -> CalibrationProfile {
-    let g = &sensor.gyroscope;
-    let a = &sensor.accelerometer;
-    let m = &sensor.magnetometer;
     let cfg = SessionConfig {
         seed,
-        errors: sim_session::SensorErrors {
-            acc_k: a.k,
-            acc_b_g: a.b,
-            gyr_k: g.k,
-            gyr_b_dps: g.b,
-            gyr_b_drift_dps_per_s: [0.0; 3],
-            mag_b_ut: m.b,
-            mag_s: m.k,
-            acc_noise_g: a.noise_sd,
-            gyr_noise_dps: g.noise_sd,
-            mag_noise_ut: m.noise_sd,
-        },
+        errors: sensor.session_errors(),
         ..SessionConfig::default()
     };
     let s = sim_session::simulate_session(&cfg);

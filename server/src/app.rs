@@ -41,6 +41,10 @@ impl AppState {
     pub async fn open(config: ServerConfig) -> anyhow::Result<Self> {
         std::fs::create_dir_all(&config.store.data_dir)
             .with_context(|| format!("creating data directory {}", config.store.data_dir.display()))?;
+        // The store first: it takes the data directory's lock, and a refused second server
+        // must not have opened, created or migrated any database.
+        let store: Arc<dyn BlobStore> =
+            Arc::new(LocalStore::open(&config.store.data_dir).context("opening the file store")?);
         let pool = crate::db::connect(&config.store.database_url()).await?;
         let filled = crate::db::recordings::fill_start_utc(&pool).await?;
         if filled > 0 {
@@ -49,8 +53,6 @@ impl AppState {
                 "normalised the start times of recordings stored before start_utc existed"
             );
         }
-        let store: Arc<dyn BlobStore> =
-            Arc::new(LocalStore::open(&config.store.data_dir).context("opening the file store")?);
         let cpu = crate::config::cores();
         let state = Self {
             pool,
@@ -63,22 +65,37 @@ impl AppState {
         Ok(state)
     }
 
-    /// Deletes objects that no row refers to (an upload or result interrupted between writing
-    /// its file and committing its row). Runs before the server accepts requests.
+    /// Sets aside objects that no row refers to (an upload or result interrupted between
+    /// writing its file and committing its row leaves one; a database that is not this data
+    /// directory's — a typo in its URL, a restored backup — leaves many). They are moved to
+    /// `<data-dir>/unreferenced/`, never deleted. Runs before the server accepts requests.
     async fn collect_orphans(&self) -> anyhow::Result<()> {
         let referenced: std::collections::HashSet<String> = crate::db::blobs::referenced_keys(&self.pool)
             .await?
             .into_iter()
             .collect();
-        let mut removed = 0;
+        let mut moved = 0usize;
         for key in self.store.list_keys().await? {
             if !referenced.contains(&key) {
-                self.store.delete(&key).await?;
-                removed += 1;
+                // A file that cannot be moved stays where it is: start-up goes on.
+                match self.store.set_aside(&key).await {
+                    Ok(Some(to)) => {
+                        tracing::warn!(key, to, "stored file no database row refers to: set aside");
+                        moved += 1;
+                    }
+                    Ok(None) => {}
+                    Err(e) => {
+                        tracing::error!(key, error = %e, "stored file no database row refers to could not be set aside: left in place")
+                    }
+                }
             }
         }
-        if removed > 0 {
-            tracing::info!(removed, "removed stored files no row referred to");
+        if moved > 0 {
+            tracing::warn!(
+                moved,
+                "stored files no database row refers to were moved to {}/; an interrupted upload leaves one, many mean the database is not this data directory's (check ROTOMETER_DATABASE_URL); move them back into blobs/ to restore, or delete them once checked",
+                crate::storage::UNREFERENCED_DIR
+            );
         }
         Ok(())
     }
@@ -180,7 +197,10 @@ pub fn router(state: AppState) -> Router {
         .route("/api/openapi.json", get(crate::openapi::document))
         .route("/healthz", get(health::healthz))
         .layer(DefaultBodyLimit::max(cfg.max_json_bytes))
-        .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, timeout));
+        .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, timeout))
+        .layer(axum::middleware::map_response(
+            move |resp: axum::response::Response| async move { timeout_problem(resp, timeout) },
+        ));
 
     // Unknown paths and methods answer with problem documents too (axum's own answers have
     // empty bodies). The 405 fallback applies to the routes registered above.
@@ -208,14 +228,19 @@ pub fn router(state: AppState) -> Router {
     let request_id = HeaderName::from_static(REQUEST_ID_HEADER);
     app.with_state(state)
         .layer(PropagateRequestIdLayer::new(request_id.clone()))
-        .layer(TraceLayer::new_for_http().make_span_with(|req: &Request<_>| {
-            let id = req
-                .headers()
-                .get(REQUEST_ID_HEADER)
-                .and_then(|v| v.to_str().ok())
-                .unwrap_or("-");
-            tracing::info_span!("request", request_id = %id, method = %req.method(), path = %req.uri().path())
-        }))
+        .layer(
+            TraceLayer::new_for_http()
+                .make_span_with(|req: &Request<_>| {
+                    let id = req
+                        .headers()
+                        .get(REQUEST_ID_HEADER)
+                        .and_then(|v| v.to_str().ok())
+                        .unwrap_or("-");
+                    tracing::info_span!("request", request_id = %id, method = %req.method(), path = %req.uri().path())
+                })
+                // One line per request (status, latency) inside its span, so with its request id.
+                .on_response(tower_http::trace::DefaultOnResponse::new().level(tracing::Level::INFO)),
+        )
         .layer(SetRequestIdLayer::new(request_id, MakeRequestUuid))
 }
 
@@ -288,4 +313,16 @@ async fn shutdown_signal() {
     #[cfg(not(unix))]
     let term = std::future::pending::<()>();
     tokio::select! { _ = ctrl_c => {}, _ = term => {} }
+}
+
+/// The timeout layer's own 408 has an empty body; every error is a problem document.
+fn timeout_problem(resp: axum::response::Response, timeout: Duration) -> axum::response::Response {
+    if resp.status() == StatusCode::REQUEST_TIMEOUT && !resp.headers().contains_key(axum::http::header::CONTENT_TYPE) {
+        return ApiError::Timeout(format!(
+            "the request did not complete within {} s (ROTOMETER_REQUEST_TIMEOUT_S)",
+            timeout.as_secs_f64()
+        ))
+        .into_response();
+    }
+    resp
 }

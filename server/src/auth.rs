@@ -144,9 +144,11 @@ impl FromRequestParts<AppState> for Auth {
         let value = header
             .to_str()
             .map_err(|_| ApiError::Unauthorized("Authorization header is not ASCII".into()))?;
+        // The scheme is case-insensitive (RFC 9110 §11.1): `bearer` and `BEARER` are Bearer.
         let secret = value
-            .strip_prefix("Bearer ")
-            .map(str::trim)
+            .split_once(' ')
+            .filter(|(scheme, _)| scheme.eq_ignore_ascii_case("bearer"))
+            .map(|(_, secret)| secret.trim())
             .ok_or_else(|| ApiError::Unauthorized("Authorization header must be 'Bearer <token>'".into()))?;
         if !secret.starts_with(TOKEN_PREFIX) {
             return Err(ApiError::Unauthorized("invalid token".into()));

@@ -75,7 +75,88 @@ pub struct ServerConfig {
     pub log_format: String,
 }
 
+/// Most analysis workers accepted: CPU work is bounded by the cores anyway, and every idle
+/// worker polls the database.
+pub const MAX_WORKERS: usize = 64;
+
 impl ServerConfig {
+    /// Refuses settings the server cannot run with, naming the flag and its environment
+    /// variable. A lease of 0 made every worker run the same job at once; an infinite grace or
+    /// poll interval panicked inside a worker; these must fail at start-up, not mid-job.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        fn range(name: &str, env: &str, v: f64, min: f64, max: f64, unit: &str) -> anyhow::Result<()> {
+            if !(v.is_finite() && v >= min && v <= max) {
+                anyhow::bail!("--{name} ({env}) is {v}: it must be between {min} and {max} {unit}");
+            }
+            Ok(())
+        }
+        range(
+            "request-timeout-s",
+            "ROTOMETER_REQUEST_TIMEOUT_S",
+            self.request_timeout_s,
+            1.0,
+            86_400.0,
+            "s",
+        )?;
+        range(
+            "job-lease-s",
+            "ROTOMETER_JOB_LEASE_S",
+            self.job_lease_s,
+            1.0,
+            86_400.0,
+            "s",
+        )?;
+        range(
+            "job-backoff-base-s",
+            "ROTOMETER_JOB_BACKOFF_BASE_S",
+            self.job_backoff_base_s,
+            0.0,
+            3_600.0,
+            "s",
+        )?;
+        range(
+            "job-poll-s",
+            "ROTOMETER_JOB_POLL_S",
+            self.job_poll_s,
+            0.01,
+            3_600.0,
+            "s",
+        )?;
+        range(
+            "shutdown-grace-s",
+            "ROTOMETER_SHUTDOWN_GRACE_S",
+            self.shutdown_grace_s,
+            0.0,
+            86_400.0,
+            "s",
+        )?;
+        range(
+            "calibration-max-age-days",
+            "ROTOMETER_CALIBRATION_MAX_AGE_DAYS",
+            self.calibration_max_age_days,
+            0.0,
+            36_500.0,
+            "days",
+        )?;
+        if self.job_max_attempts == 0 {
+            anyhow::bail!("--job-max-attempts (ROTOMETER_JOB_MAX_ATTEMPTS) is 0: a job needs at least one attempt");
+        }
+        if let Some(w) = self.workers
+            && w > MAX_WORKERS
+        {
+            anyhow::bail!(
+                "--workers (ROTOMETER_WORKERS) is {w}: at most {MAX_WORKERS} (analysis is bounded by the CPU cores anyway)"
+            );
+        }
+        if !matches!(self.log_format.as_str(), "text" | "json") {
+            anyhow::bail!(
+                "--log-format (ROTOMETER_LOG_FORMAT) is {:?}: it must be text or json",
+                self.log_format
+            );
+        }
+        Ok(())
+    }
+
     /// Number of analysis workers actually used.
     pub fn worker_count(&self) -> usize {
         self.workers.unwrap_or_else(cores).max(1)
@@ -85,4 +166,45 @@ impl ServerConfig {
 /// Number of CPU cores available to this process (1 when unknown).
 pub fn cores() -> usize {
     std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Debug, Parser)]
+    struct Cli {
+        #[command(flatten)]
+        config: ServerConfig,
+    }
+
+    fn config(args: &[&str]) -> ServerConfig {
+        let mut all = vec!["serve"];
+        all.extend_from_slice(args);
+        Cli::parse_from(all).config
+    }
+
+    #[test]
+    fn unusable_settings_are_refused_with_their_names() {
+        assert!(config(&[]).validate().is_ok());
+        for (args, named) in [
+            (&["--job-lease-s", "0"][..], "ROTOMETER_JOB_LEASE_S"),
+            (&["--job-lease-s", "NaN"], "ROTOMETER_JOB_LEASE_S"),
+            (&["--job-lease-s", "1e300"], "ROTOMETER_JOB_LEASE_S"),
+            (&["--shutdown-grace-s", "inf"], "ROTOMETER_SHUTDOWN_GRACE_S"),
+            (&["--job-poll-s", "inf"], "ROTOMETER_JOB_POLL_S"),
+            (&["--request-timeout-s", "inf"], "ROTOMETER_REQUEST_TIMEOUT_S"),
+            (&["--job-backoff-base-s=-1"], "ROTOMETER_JOB_BACKOFF_BASE_S"),
+            (&["--job-max-attempts", "0"], "ROTOMETER_JOB_MAX_ATTEMPTS"),
+            (&["--workers", "5000"], "ROTOMETER_WORKERS"),
+            (&["--log-format", "yaml"], "ROTOMETER_LOG_FORMAT"),
+        ] {
+            let err = config(args)
+                .validate()
+                .expect_err(&format!("{args:?} accepted"))
+                .to_string();
+            assert!(err.contains(named), "{args:?}: {err}");
+        }
+    }
 }

@@ -39,6 +39,9 @@ pub enum ApiError {
     /// The body exceeds the configured limit.
     #[error("{0}")]
     PayloadTooLarge(String),
+    /// The request did not complete within the configured time.
+    #[error("{0}")]
+    Timeout(String),
     /// The client's digest does not match the bytes received.
     #[error("{0}")]
     DigestMismatch(String),
@@ -76,6 +79,7 @@ impl ApiError {
                 "Input not usable",
             ),
             ApiError::PayloadTooLarge(_) => (StatusCode::PAYLOAD_TOO_LARGE, "payload-too-large", "Payload too large"),
+            ApiError::Timeout(_) => (StatusCode::REQUEST_TIMEOUT, "request-timeout", "Request timeout"),
             ApiError::DigestMismatch(_) => (StatusCode::UNPROCESSABLE_ENTITY, "digest-mismatch", "Digest mismatch"),
             ApiError::NotImplemented(_) => (StatusCode::NOT_IMPLEMENTED, "not-implemented", "Not implemented"),
             ApiError::Internal(_) => (StatusCode::INTERNAL_SERVER_ERROR, "internal", "Internal server error"),
@@ -124,6 +128,11 @@ impl IntoResponse for ApiError {
         let mut resp = (status, axum::Json(body)).into_response();
         resp.headers_mut()
             .insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+        if status == StatusCode::UNAUTHORIZED {
+            // RFC 9110 §11.6.1: a 401 says which scheme it wants.
+            resp.headers_mut()
+                .insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+        }
         resp
     }
 }

@@ -29,6 +29,12 @@ pub struct Path<T>(pub T);
 
 impl From<JsonRejection> for ApiError {
     fn from(r: JsonRejection) -> Self {
+        if r.status() == axum::http::StatusCode::PAYLOAD_TOO_LARGE {
+            return ApiError::PayloadTooLarge(format!(
+                "the JSON body exceeds the limit of ROTOMETER_MAX_JSON_BYTES ({})",
+                r.body_text()
+            ));
+        }
         ApiError::BadRequest(r.body_text())
     }
 }

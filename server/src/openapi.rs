@@ -28,7 +28,8 @@ use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
         validations::create_path, validations::list_paths, validations::get_path,
         validations::create, validations::list, validations::get,
     ),
-    components(schemas(crate::error::Problem))
+    // LevelRates is referenced from a hand-written schema (results::rates_per_level) only.
+    components(schemas(crate::error::Problem, results::LevelRatesSchema))
 )]
 #[derive(Debug)]
 pub struct ApiDoc;
@@ -54,6 +55,8 @@ pub async fn document() -> Json<utoipa::openapi::OpenApi> {
 #[cfg(test)]
 mod tests {
     use super::ApiDoc;
+    use rotometer_e2e::openapi_check::{mismatches, ok_schema};
+    use serde_json::Value;
     use std::collections::{BTreeMap, BTreeSet};
     use utoipa::OpenApi;
 
@@ -139,6 +142,16 @@ mod tests {
             assert_eq!(p["in"], "query", "{name}: {p}");
             assert_ne!(p["required"], serde_json::Value::Bool(true), "{name}: {p}");
         }
+        // Both uploads declare the client's digest header (optional, 64 hex digits).
+        for method in ["put", "post"] {
+            let p = upload_params(&doc, method)
+                .into_iter()
+                .find(|p| p["name"] == "X-Content-SHA256")
+                .unwrap_or_else(|| panic!("{method} upload has no X-Content-SHA256"));
+            assert_eq!(p["in"], "header", "{p}");
+            assert_ne!(p["required"], Value::Bool(true), "{p}");
+            assert_eq!(p["schema"]["type"], "string", "{p}");
+        }
         // Every list pages, the three bare-array lists included (issue 6).
         for path in [
             "/api/v1/studies",
@@ -155,6 +168,110 @@ mod tests {
                 assert_eq!(p["in"], "query", "{path} {name}: {p}");
                 assert_ne!(p["required"], serde_json::Value::Bool(true), "{path} {name}: {p}");
             }
+        }
+    }
+
+    fn upload_params(doc: &Value, method: &str) -> Vec<Value> {
+        doc["paths"]["/api/v1/studies/{study}/participants/{participant}/recordings"][method]["parameters"]
+            .as_array()
+            .cloned()
+            .unwrap_or_default()
+    }
+
+    /// `/healthz` answers with the declared `Health` object, serving or not.
+    #[test]
+    fn health_schema_matches_both_answers() {
+        use crate::handlers::health::Health;
+        let doc = serde_json::to_value(ApiDoc::openapi()).unwrap();
+        let ok = Health {
+            status: "ok".into(),
+            version: Some("0.1.0".into()),
+            error: None,
+        };
+        assert_fits(&doc, "get", "/healthz", &ok);
+        let down = Health {
+            status: "unavailable".into(),
+            version: None,
+            error: Some("database is locked".into()),
+        };
+        let schema = &doc["paths"]["/healthz"]["get"]["responses"]["503"]["content"]["application/json"]["schema"];
+        let mut out = Vec::new();
+        mismatches(&doc, schema, &serde_json::to_value(down).unwrap(), "$", &mut out);
+        assert!(out.is_empty(), "{out:?}");
+    }
+
+    fn assert_fits(doc: &Value, method: &str, path: &str, value: &impl serde::Serialize) {
+        let value = serde_json::to_value(value).unwrap();
+        let mut out = Vec::new();
+        mismatches(doc, ok_schema(doc, method, path), &value, "$", &mut out);
+        assert!(out.is_empty(), "{method} {path}:\n{}\nvalue: {value}", out.join("\n"));
+    }
+
+    /// The summaries' schemas mirror `rotometer_core::stats` (the core has no utoipa): real
+    /// summaries — with every optional statistic present (n ≥ 6 for the median CI) and absent
+    /// (a level nobody turned at, no walking) — serialise to exactly the declared keys (every
+    /// Option of these types is always written, so all are required), at every depth.
+    #[test]
+    fn summary_schemas_match_the_core_types() {
+        use crate::handlers::summaries::{CohortSummaryView, ComparisonView, ParticipantSummaryView};
+        use rotometer_core::stats::{self, LeftRight};
+        use std::collections::BTreeMap as Map;
+        let doc = serde_json::to_value(ApiDoc::openapi()).unwrap();
+        let person = |i: u64, walking_s: f64| {
+            let mut levels = Map::new();
+            levels.insert(
+                90,
+                LeftRight {
+                    left: 3 + i,
+                    right: 7 + 2 * i % 5,
+                },
+            );
+            levels.insert(180, LeftRight { left: i % 3, right: 1 });
+            levels.insert(360, LeftRight { left: 0, right: 0 });
+            stats::pooled_participant_summary(2, walking_s, &levels).unwrap()
+        };
+        let a: Vec<_> = (0..8).map(|i| person(i, 3600.0 + i as f64)).collect();
+        let b: Vec<_> = (0..3).map(|i| person(i + 10, 0.0)).collect();
+        let view = |s: &stats::ParticipantSummary, cohort: Option<&str>| ParticipantSummaryView {
+            participant_id: "p".into(),
+            code: "P001".into(),
+            cohort_id: cohort.map(str::to_string),
+            summary: s.clone(),
+        };
+        let p = "/api/v1/studies/{study}/participants/{participant}/summary";
+        for (s, cohort) in [(&a[0], Some("c")), (&b[0], None)] {
+            assert_fits(&doc, "get", p, &view(s, cohort));
+        }
+        assert_fits(&doc, "get", p, &view(&stats::participant_summary(&[]).unwrap(), None));
+        // The check itself sees an undeclared key, a missing one and a wrong type, nested too.
+        let mut bad = serde_json::to_value(view(&a[0], None)).unwrap();
+        bad["bogus"] = Value::Bool(true);
+        bad.as_object_mut().unwrap().remove("walking_hours");
+        bad["levels"][0]["left"] = Value::String("3".into());
+        let mut out = Vec::new();
+        mismatches(&doc, ok_schema(&doc, "get", p), &bad, "$", &mut out);
+        assert_eq!(out.len(), 3, "{out:?}");
+        for parts in [&a, &b] {
+            let cohort = CohortSummaryView {
+                cohort_id: "c".into(),
+                name: "patients".into(),
+                summary: stats::cohort_summary(parts).unwrap(),
+                participant_summaries: parts.iter().map(|s| view(s, Some("c"))).collect(),
+            };
+            assert_fits(&doc, "get", "/api/v1/studies/{study}/cohorts/{cohort}/summary", &cohort);
+        }
+        let ci = serde_json::to_value(stats::cohort_summary(&a).unwrap()).unwrap();
+        assert!(
+            ci["levels"][0]["median_li_ci"].is_object(),
+            "the test covers the CIs: {ci}"
+        );
+        for (x, y) in [(&a, &b), (&a, &Vec::new())] {
+            let compare = ComparisonView {
+                cohort_a: "a".into(),
+                cohort_b: "b".into(),
+                comparison: stats::compare_cohorts(x, y).unwrap(),
+            };
+            assert_fits(&doc, "get", "/api/v1/studies/{study}/compare", &compare);
         }
     }
 }

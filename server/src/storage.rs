@@ -252,8 +252,14 @@ pub trait BlobStore: Send + Sync + std::fmt::Debug {
     async fn read(&self, key: &str) -> io::Result<Vec<u8>>;
     async fn exists(&self, key: &str) -> io::Result<bool>;
     async fn delete(&self, key: &str) -> io::Result<()>;
-    /// Every key (start-up garbage collection of objects no row refers to).
+    /// Every key (start-up check for objects no row refers to). Names that are no key (a
+    /// `.DS_Store`, a restore tool's temp file) are skipped with a warning.
     async fn list_keys(&self) -> io::Result<Vec<String>>;
+    /// Moves an object no row refers to out of the store, where an operator can look at it
+    /// and move it back; returns where it went. Never deletes: a wrong database (a typo in
+    /// its URL, a restored backup) must not cost the uploads it does not know.
+    /// `None` when the object is not there (any more).
+    async fn set_aside(&self, key: &str) -> io::Result<Option<String>>;
 }
 
 /// The local-disk store.
@@ -261,26 +267,72 @@ pub trait BlobStore: Send + Sync + std::fmt::Debug {
 pub struct LocalStore {
     root: PathBuf,
     staging: PathBuf,
+    /// Where objects no row refers to are moved at start-up (`set_aside`).
+    unreferenced: PathBuf,
+    /// Held for the store's lifetime: one server per data directory.
+    _lock: std::fs::File,
 }
+
+/// File in the data directory a running server holds locked.
+pub const LOCK_FILE: &str = "LOCK";
+/// Directory in the data directory for objects no database row refers to.
+pub const UNREFERENCED_DIR: &str = "unreferenced";
 
 impl LocalStore {
     /// Opens (creating) the store under `data_dir`, deleting staging files left by a crash.
+    /// Refuses when another process holds the data directory: a second server would delete the
+    /// first one's uploads in progress (staging files) and its newest objects (not yet in the
+    /// database it reads).
     pub fn open(data_dir: &Path) -> io::Result<Self> {
         let root = data_dir.join("blobs");
         let staging = data_dir.join("tmp");
         std::fs::create_dir_all(&root)?;
         std::fs::create_dir_all(&staging)?;
+        let lock = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(data_dir.join(LOCK_FILE))?;
+        match lock.try_lock() {
+            Ok(()) => {}
+            // A file system without locks (some NFS or SMB mounts): served as before, unguarded.
+            Err(std::fs::TryLockError::Error(e))
+                if e.kind() == io::ErrorKind::Unsupported || e.raw_os_error() == Some(libc_enolck()) =>
+            {
+                tracing::warn!(
+                    error = %e,
+                    "the data directory's file system cannot lock {}: nothing stops a second server on it",
+                    data_dir.join(LOCK_FILE).display()
+                );
+            }
+            Err(std::fs::TryLockError::WouldBlock) => {
+                return Err(io::Error::new(
+                    io::ErrorKind::WouldBlock,
+                    format!(
+                        "another rotometer server uses the data directory {} (it holds {}); one data directory serves one server",
+                        data_dir.display(),
+                        data_dir.join(LOCK_FILE).display()
+                    ),
+                ));
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(e),
+        }
         for entry in std::fs::read_dir(&staging)? {
             let entry = entry?;
             if entry.file_type()?.is_file() {
                 let _ = std::fs::remove_file(entry.path());
             }
         }
-        Ok(Self { root, staging })
+        Ok(Self {
+            root,
+            staging,
+            unreferenced: data_dir.join(UNREFERENCED_DIR),
+            _lock: lock,
+        })
     }
 
     fn path_of(&self, key: &str) -> io::Result<PathBuf> {
-        if key.len() != 64 || !key.bytes().all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase()) {
+        if !is_key(key) {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
                 format!("bad object key '{key}'"),
@@ -301,8 +353,11 @@ fn place(src: &Path, dst: &Path) -> io::Result<bool> {
     let mut perms = std::fs::metadata(dst)?.permissions();
     perms.set_readonly(true);
     std::fs::set_permissions(dst, perms)?;
-    // Make the rename durable.
-    std::fs::File::open(dir)?.sync_all()?;
+    // Make the rename durable, and the two fan-out directories it may have created
+    // (`blobs/ab/cd/<key>`): a directory entry is on disk only once its parent is synced.
+    for d in dir.ancestors().take(3) {
+        std::fs::File::open(d)?.sync_all()?;
+    }
     Ok(true)
 }
 
@@ -376,10 +431,17 @@ impl BlobStore for LocalStore {
                     if !b.file_type()?.is_dir() {
                         continue;
                     }
+                    let fan_out = format!(
+                        "{}{}",
+                        a.file_name().to_string_lossy(),
+                        b.file_name().to_string_lossy()
+                    );
                     for f in std::fs::read_dir(b.path())? {
                         let f = f?;
-                        if let Some(name) = f.file_name().to_str() {
-                            keys.push(name.to_string());
+                        match f.file_name().to_str() {
+                            // In its own fan-out directory only: a key elsewhere is no object.
+                            Some(name) if is_key(name) && name[0..4] == fan_out => keys.push(name.to_string()),
+                            _ => tracing::warn!(path = %f.path().display(), "not a stored object (no SHA-256 key, or not in its fan-out directory): left alone"),
                         }
                     }
                 }
@@ -389,6 +451,52 @@ impl BlobStore for LocalStore {
         .await
         .map_err(io::Error::other)?
     }
+
+    async fn set_aside(&self, key: &str) -> io::Result<Option<String>> {
+        let src = self.path_of(key)?;
+        let dst = self.unreferenced.join(&key[0..2]).join(&key[2..4]).join(key);
+        tokio::task::spawn_blocking(move || {
+            let named = |e: io::Error| io::Error::new(e.kind(), format!("setting {} aside: {e}", src.display()));
+            if !src.exists() {
+                return Ok(None);
+            }
+            let dir = dst.parent().expect("object paths have a parent");
+            std::fs::create_dir_all(dir).map_err(named)?;
+            if dst.exists() {
+                // The same key is the same bytes: one copy set aside is enough.
+                std::fs::remove_file(&src).map_err(named)?;
+            } else if let Err(e) = std::fs::rename(&src, &dst) {
+                if e.kind() != io::ErrorKind::CrossesDevices {
+                    return Err(named(e));
+                }
+                // `blobs/` and the data directory on different file systems: copy, sync, delete.
+                let tmp = dst.with_extension("partial");
+                std::fs::copy(&src, &tmp).map_err(named)?;
+                std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(named)?;
+                std::fs::rename(&tmp, &dst).map_err(named)?;
+                std::fs::remove_file(&src).map_err(named)?;
+            }
+            // Both directory entries durable: the new one (up to the data directory, where
+            // `unreferenced/` may just have been made) and the removed one.
+            for d in dir.ancestors().take(4).chain(src.parent()) {
+                std::fs::File::open(d).and_then(|f| f.sync_all()).map_err(named)?;
+            }
+            Ok(Some(dst.display().to_string()))
+        })
+        .await
+        .map_err(io::Error::other)?
+    }
+}
+
+/// `ENOLCK` (Linux): the file system does not support locks. The standard library has no
+/// `ErrorKind` for it, and the `libc` crate is not worth a dependency for one constant.
+fn libc_enolck() -> i32 {
+    37
+}
+
+/// Whether `name` is an object key: 64 lowercase hex digits.
+fn is_key(name: &str) -> bool {
+    name.len() == 64 && name.bytes().all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase())
 }
 
 #[cfg(test)]

@@ -24,6 +24,16 @@ fn rotometer(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// `rotometer calibrate SESSION -o PROFILE`, which must succeed; the profile it wrote.
+fn calibrate(session: &std::path::Path, profile: &std::path::Path) -> CalibrationProfile {
+    let o = Command::new(env!("CARGO_BIN_EXE_rotometer"))
+        .args(["calibrate", session.to_str().unwrap(), "-o", profile.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    CalibrationProfile::from_json(&std::fs::read_to_string(profile).unwrap()).unwrap()
+}
+
 #[test]
 fn writes_recording_truth_and_profile_that_read_back() {
     let d = workdir("walk");
@@ -143,27 +153,94 @@ fn a_bad_scenario_names_the_field_and_writes_nothing() {
 }
 
 /// `--calibration-session-out` writes a session that `rotometer calibrate` turns into a
-/// passing profile for the named device.
+/// passing profile for the named device — the recording's own device: the profile recovers the
+/// true errors of the truth JSON (found in review: the session simulated the default cube
+/// device, gyroscope bias (2.38, −0.99, −0.09) °/s and hard iron (−18, 32, −7) µT, not the
+/// walk's (2.28, −0.64, −0.13) and (12.5, −24, 8.3)), and the recording analysed with it has
+/// no `magnetometer_unreliable` warning.
 #[test]
 fn writes_a_calibration_session_that_calibrates() {
     let d = workdir("session");
     let (csv, session, prof) = (d.join("walk.csv"), d.join("session.csv"), d.join("profile.json"));
+    let truth_path = d.join("truth.json");
     let o = rotometer(&[
         "--out",
         csv.to_str().unwrap(),
+        "--truth",
+        truth_path.to_str().unwrap(),
         "--calibration-session-out",
         session.to_str().unwrap(),
         "--session-device-id",
         "BELT-9",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let p = calibrate(&session, &prof);
+    assert_eq!(p.device_id.as_deref(), Some("BELT-9"));
+    assert_eq!(p.session_passed(), Some(true));
+    assert!(p.magnetometer_passed());
+    assert!(!d.join("session.csv.partial").exists());
+
+    // The tolerances of calibration::tests::good_sessions_recover_the_true_parameters.
+    let truth: GroundTruth = serde_json::from_str(&std::fs::read_to_string(&truth_path).unwrap()).unwrap();
+    let t = &truth.sensor_errors;
+    let m = p.magnetometer.unwrap();
+    for i in 0..3 {
+        let gb = p.gyroscope.b[i] - t.gyroscope.b[i];
+        assert!(
+            gb.abs() < 0.02,
+            "gyro bias axis {i}: {:?} vs {:?}",
+            p.gyroscope.b,
+            t.gyroscope.b
+        );
+        let gs = p.gyroscope.k[i][i] / t.gyroscope.k[i][i] - 1.0;
+        assert!(gs.abs() < 0.001, "gyro scale axis {i}: {:.4} %", gs * 100.0);
+        let ab = p.accelerometer.b[i] - t.accelerometer.b[i];
+        assert!(ab.abs() < 0.002, "accel bias axis {i}: {} mg", ab * 1000.0);
+        let mb = m.b_ut[i] - t.magnetometer.b[i];
+        assert!(
+            mb.abs() < 1.0,
+            "hard iron axis {i}: {:?} vs {:?}",
+            m.b_ut,
+            t.magnetometer.b
+        );
+    }
+
     let o = Command::new(env!("CARGO_BIN_EXE_rotometer"))
-        .args(["calibrate", session.to_str().unwrap(), "-o", prof.to_str().unwrap()])
+        .args([
+            "analyze",
+            csv.to_str().unwrap(),
+            "--calibration",
+            prof.to_str().unwrap(),
+            "--json",
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let p = CalibrationProfile::from_json(&std::fs::read_to_string(&prof).unwrap()).unwrap();
-    assert_eq!(p.device_id.as_deref(), Some("BELT-9"));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let warnings = report["input"]["warnings"].as_array().unwrap();
+    assert!(
+        warnings.iter().all(|w| w["kind"] != "magnetometer_unreliable"),
+        "{warnings:?}"
+    );
+    assert_eq!(report["method"]["name"], "marg", "{}", report["method"]);
+}
+
+/// A scenario without magnetometer (`--no-mag`) gets a seven-column session that calibrates
+/// (before, the session had the magnetometer columns, empty, and `calibrate` refused it).
+#[test]
+fn a_session_of_a_device_without_magnetometer_calibrates() {
+    let d = workdir("session-nomag");
+    let (csv, session, prof) = (d.join("walk.csv"), d.join("session.csv"), d.join("profile.json"));
+    let o = rotometer(&[
+        "--no-mag",
+        "--out",
+        csv.to_str().unwrap(),
+        "--calibration-session-out",
+        session.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let p = calibrate(&session, &prof);
+    assert_eq!(p.device_id.as_deref(), Some("sim-walk-1"));
     assert_eq!(p.session_passed(), Some(true));
-    assert!(!d.join("session.csv.partial").exists());
+    assert!(p.magnetometer.is_none());
 }

@@ -7,6 +7,8 @@
 //! reports the executable's path from cargo's JSON messages). That works from a fresh clone and
 //! never picks up a stale binary; after the first build it is a no-op. `ROTOMETER_BIN` overrides.
 
+pub mod openapi_check;
+
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

@@ -261,3 +261,139 @@ async fn every_route_checks_tokens_studies_and_roles() {
     // The server kept serving throughout.
     assert_eq!(root.get("/healthz").await.status, 200);
 }
+
+/// Token lists and revocations say nothing of other studies; refusals that axum or tower would
+/// answer on their own (a body that is no form, a JSON body too large, a request too slow) are
+/// problem documents too, and who may ask is checked before what is wrong with the request.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn tokens_and_refusals_stay_within_the_contract() {
+    let dir = tempfile::tempdir().unwrap();
+    let admin = create_admin_token(dir.path());
+    let server = Server::start(
+        dir.path(),
+        &[
+            ("ROTOMETER_REQUEST_TIMEOUT_S", "1"),
+            ("ROTOMETER_MAX_JSON_BYTES", "4096"),
+        ],
+    );
+    let root = server.client(&admin);
+    let a = Fixture::create(&root, "study-a").await;
+    let b = Fixture::create(&root, "study-b").await;
+    let a_admin = root.with_token(
+        root.create(&format!("/api/v1/studies/{}/tokens", a.study), json!({"role": "admin"}))
+            .await["token"]
+            .as_str()
+            .unwrap(),
+    );
+    let a_viewer = root.with_token(
+        root.create(
+            &format!("/api/v1/studies/{}/tokens", a.study),
+            json!({"role": "viewer"}),
+        )
+        .await["token"]
+            .as_str()
+            .unwrap(),
+    );
+
+    // A token with roles in both studies: A's admin sees only its role in A.
+    let both = root
+        .create(
+            "/api/v1/tokens",
+            json!({"roles": [{"study_id": a.study, "role": "viewer"}, {"study_id": b.study, "role": "viewer"}]}),
+        )
+        .await;
+    let both_id = both["id"].as_str().unwrap();
+    let list = a_admin.get(&format!("/api/v1/studies/{}/tokens", a.study)).await;
+    assert_eq!(list.status, 200, "{}", list.text);
+    assert!(
+        !list.text.contains(&b.study),
+        "study B leaks into A's token list: {}",
+        list.text
+    );
+    let listed = list
+        .json
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["id"] == both_id)
+        .unwrap();
+    assert_eq!(listed["roles"].as_array().unwrap().len(), 1, "{listed}");
+
+    // Revoking is audited once, in every study the token had a role in.
+    assert_eq!(root.delete(&format!("/api/v1/tokens/{both_id}")).await.status, 204);
+    assert_eq!(root.delete(&format!("/api/v1/tokens/{both_id}")).await.status, 204);
+    for study in [&a.study, &b.study] {
+        let audit = root.get(&format!("/api/v1/studies/{study}/audit")).await;
+        let revokes = audit
+            .json
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|e| e["action"] == "token.revoke" && e["target"] == both_id)
+            .count();
+        assert_eq!(revokes, 1, "study {study}: {}", audit.text);
+    }
+
+    // 401s name the scheme; the scheme's case does not matter.
+    let anonymous = reqwest::Client::new();
+    let r = anonymous.get(root.url("/api/v1/studies")).send().await.unwrap();
+    assert_eq!(r.status(), 401);
+    assert_eq!(r.headers()["www-authenticate"], "Bearer");
+    let r = anonymous
+        .get(root.url("/api/v1/studies"))
+        .header("authorization", format!("bearer {admin}"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+
+    // A multipart upload that is no form: 404 for a token of another study, 403 for a viewer,
+    // 400 problem for an uploader.
+    let form_path = |fx: &Fixture| {
+        format!(
+            "/api/v1/studies/{}/participants/{}/recordings",
+            fx.study, fx.participant_a
+        )
+    };
+    a_viewer.post(&form_path(&b), json!({})).await.problem(404);
+    a_viewer.post(&form_path(&a), json!({})).await.problem(403);
+    let detail = root.post(&form_path(&a), json!({})).await.problem(400);
+    assert!(detail.contains("multipart"), "{detail}");
+    // The same order for a malformed query on either upload.
+    let bad_query = |fx: &Fixture| format!("{}?beta=abc", form_path(fx));
+    a_viewer.post(&bad_query(&b), json!({})).await.problem(404);
+    a_viewer.post(&bad_query(&a), json!({})).await.problem(403);
+    a_viewer.put_bytes(&bad_query(&a), b"t_s\n".to_vec()).await.problem(403);
+    root.put_bytes(&bad_query(&a), b"t_s\n".to_vec()).await.problem(400);
+
+    // A JSON body over the limit: 413.
+    let long = "x".repeat(8192);
+    root.patch(&format!("/api/v1/studies/{}", a.study), json!({"description": long}))
+        .await
+        .problem(413);
+
+    // A request that does not complete in time: 408 problem.
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+    let addr = root.base.trim_start_matches("http://").to_string();
+    let mut tcp = tokio::net::TcpStream::connect(&addr).await.unwrap();
+    let head = format!(
+        "PATCH /api/v1/studies/{} HTTP/1.1\r\nhost: {addr}\r\nauthorization: Bearer {admin}\r\ncontent-type: application/json\r\ncontent-length: 15\r\nconnection: close\r\n\r\n{{\"n",
+        a.study
+    );
+    tcp.write_all(head.as_bytes()).await.unwrap();
+    let mut answer = String::new();
+    tokio::time::timeout(Duration::from_secs(20), tcp.read_to_string(&mut answer))
+        .await
+        .expect("no answer to a stalled request")
+        .unwrap();
+    assert!(answer.starts_with("HTTP/1.1 408"), "{answer}");
+    assert!(
+        answer
+            .to_ascii_lowercase()
+            .contains("content-type: application/problem+json"),
+        "{answer}"
+    );
+    assert!(answer.contains("ROTOMETER_REQUEST_TIMEOUT_S"), "{answer}");
+
+    assert_eq!(root.get("/healthz").await.status, 200);
+}

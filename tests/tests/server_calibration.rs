@@ -119,6 +119,7 @@ async fn a_session_becomes_a_profile_version_and_a_broken_one_fails_with_its_rea
     let done = c.wait_job(rec.json["job"]["id"].as_str().unwrap(), JOB_TIMEOUT).await;
     assert_eq!(done["state"], "succeeded", "{done}");
     assert_eq!(done["calibration_profile_id"], profile_id.as_str());
+    assert_eq!(done["method"], "marg", "the job says which method ran: {done}");
     let res = c
         .get(&format!(
             "/api/v1/recordings/{}/result",

@@ -98,3 +98,94 @@ fn healthcheck_subcommand_follows_the_server() {
         "compose health check"
     );
 }
+
+/// The data directory is never emptied by a wrong database, one stray file does not stop the
+/// server, and two servers cannot share a data directory.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_wrong_database_sets_files_aside_and_a_second_server_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let admin = create_admin_token(dir.path());
+    let mut server = Server::start(dir.path(), &[]);
+    let c = server.client(&admin);
+    let fx = Fixture::create(&c, "data-dir").await;
+    let up = c
+        .put_bytes(&fx.upload_path(&fx.participant_a), canonical_csv(30.0, 50.0, 10.0, 3))
+        .await;
+    assert_eq!(up.status, 201, "{}", up.text);
+    c.wait_job(up.json["job"]["id"].as_str().unwrap(), Duration::from_secs(120))
+        .await;
+    let stored = count_files(&dir.path().join("blobs"));
+    assert_eq!(stored, 2, "recording and heading file");
+
+    // A second server on the same data directory is refused and touches nothing: not even the
+    // database it was given is created.
+    let elsewhere = tempfile::tempdir().unwrap();
+    let second_db = elsewhere.path().join("second.db");
+    let second = std::process::Command::new(binary())
+        .args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
+        .arg(dir.path())
+        .env("ROTOMETER_WEB_DIR", dir.path().join("no-web"))
+        .env("ROTOMETER_DATABASE_URL", format!("sqlite://{}", second_db.display()))
+        .output()
+        .unwrap();
+    assert!(!second.status.success());
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert!(
+        err.contains("another rotometer server uses the data directory"),
+        "{err}"
+    );
+    assert_eq!(count_files(&dir.path().join("blobs")), stored);
+    assert!(!second_db.exists(), "the refused server created its database");
+    assert!(server.terminate(Duration::from_secs(20)));
+
+    // A stray file among the objects, and a database URL with a typo (a new, empty database):
+    // the server starts, and the files it does not know are set aside, not deleted.
+    let stray = std::fs::read_dir(dir.path().join("blobs"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let stray = std::fs::read_dir(stray)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path()
+        .join(".DS_Store");
+    std::fs::write(&stray, b"finder").unwrap();
+    // A key-named file outside its fan-out directory is no object either.
+    let misplaced = dir.path().join("blobs/00/00").join("a".repeat(64));
+    std::fs::create_dir_all(misplaced.parent().unwrap()).unwrap();
+    std::fs::write(&misplaced, b"not here").unwrap();
+    let other = tempfile::tempdir().unwrap();
+    let url = format!("sqlite://{}", other.path().join("typo.db").display());
+    let mut wrong = Server::start(dir.path(), &[("ROTOMETER_DATABASE_URL", &url)]);
+    assert_eq!(wrong.client("").get("/healthz").await.status, 200);
+    assert!(wrong.terminate(Duration::from_secs(20)));
+    assert!(stray.exists(), "the stray file is left alone");
+    assert!(misplaced.exists(), "the misplaced file is left alone");
+    assert_eq!(count_files(&dir.path().join("blobs")), 2, "only the stray files stay");
+    assert_eq!(count_files(&dir.path().join("unreferenced")), stored, "nothing deleted");
+
+    // Moved back, the right database serves the recording again.
+    let from = dir.path().join("unreferenced");
+    for a in std::fs::read_dir(&from).unwrap() {
+        for b in std::fs::read_dir(a.unwrap().path()).unwrap() {
+            let b = b.unwrap().path();
+            for f in std::fs::read_dir(&b).unwrap() {
+                let f = f.unwrap().path();
+                let rel = f.strip_prefix(&from).unwrap();
+                let to = dir.path().join("blobs").join(rel);
+                std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+                std::fs::rename(&f, &to).unwrap();
+            }
+        }
+    }
+    let server = Server::start(dir.path(), &[]);
+    let c = server.client(&admin);
+    let rec = up.json["recording"]["id"].as_str().unwrap();
+    let result = c.get(&format!("/api/v1/recordings/{rec}/result")).await;
+    assert_eq!(result.status, 200, "{}", result.text);
+    assert_eq!(c.get(&format!("/api/v1/recordings/{rec}/heading")).await.status, 200);
+}

@@ -90,4 +90,14 @@ async fn array_lists_take_limit_and_offset() {
             c.get(&format!("{path}?{bad}")).await.problem(400);
         }
     }
+    // The study's jobs by state: a known state filters, an unknown one is a 400, not an
+    // empty list.
+    let jobs = format!("/api/v1/studies/{}/jobs", fx.study);
+    let done = c.get(&format!("{jobs}?state=succeeded")).await;
+    assert_eq!(done.status, 200, "{}", done.text);
+    assert_eq!(done.json["items"].as_array().unwrap().len(), 2, "{}", done.text);
+    for bad in ["state=bogus", "state="] {
+        let detail = c.get(&format!("{jobs}?{bad}")).await.problem(400);
+        assert!(detail.contains("queued, running, succeeded, failed, dead"), "{detail}");
+    }
 }

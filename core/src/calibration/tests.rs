@@ -429,3 +429,58 @@ fn analysis_warns_about_a_forced_profile_from_a_failed_session() {
     assert!(ok.passed());
     assert!(!warned(ok.profile));
 }
+
+/// `rotometer simulate --calibration-session-out` (docs/simulator.md): the session of a
+/// scenario's device ([`crate::sim::Scenario::calibration_session`]) has that device's errors,
+/// so `calibrate` recovers the scenario's true errors within the tolerances above, and the
+/// recording analysed with the profile has a magnetometer that reads the Earth's field (found
+/// in review: the session simulated the default cube device, gyroscope bias (2.38, −0.99,
+/// −0.09) °/s and hard iron (−18, 32, −7) µT, against the walk's (2.28, −0.64, −0.13) and
+/// (12.5, −24, 8.3), and the analysis warned `magnetometer_unreliable`).
+#[test]
+fn a_scenarios_calibration_session_recovers_its_own_device() {
+    use crate::pipeline::{AnalysisConfig, NoObserver, analyze};
+    use crate::sim::{SimOptions, SimSource, preset};
+    let walk = preset("walk").unwrap();
+    let mut other = walk.clone();
+    other.seed = 9;
+    other.sensor.gyroscope.b = [-3.1, 1.7, 0.4];
+    other.sensor.gyroscope.k[1][1] = 0.992;
+    other.sensor.accelerometer.b = [-0.03, 0.012, -0.02];
+    other.sensor.magnetometer.b = [30.0, 5.0, -20.0];
+    for sc in [walk, other] {
+        let sim = simulate_session(&sc.calibration_session());
+        let cal = calibrate(&sim.samples, &sim.meta, None, &CalibrationOptions::default()).unwrap();
+        let rep = &cal.report;
+        assert!(rep.verdict.passed, "seed {}:\n{}", sc.seed, rep.summary());
+        assert!(rep.verdict.magnetometer_passed, "seed {}:\n{}", sc.seed, rep.summary());
+        let (p, t) = (&cal.profile, &sc.sensor.to_profile());
+        for i in 0..3 {
+            let gs = p.gyroscope.k[i][i] / t.gyroscope.k[i][i] - 1.0;
+            assert!(gs.abs() < 0.001, "gyro scale axis {i}: {:.4} %", gs * 100.0);
+            let gb = p.gyroscope.b[i] - t.gyroscope.b[i];
+            assert!(gb.abs() < 0.02, "gyro bias axis {i}: {gb} °/s ({:?})", p.gyroscope.b);
+            let ab = p.accelerometer.b[i] - t.accelerometer.b[i];
+            assert!(ab.abs() < 0.002, "accel bias axis {i}: {} mg", ab * 1000.0);
+            let as_ = p.accelerometer.k[i][i] / t.accelerometer.k[i][i] - 1.0;
+            assert!(as_.abs() < 0.002, "accel scale axis {i}: {:.4} %", as_ * 100.0);
+            let mb = p.magnetometer.unwrap().b_ut[i] - t.magnetometer.unwrap().b_ut[i];
+            assert!(mb.abs() < 1.0, "mag hard iron axis {i}: {mb} µT ({:?})", p.magnetometer);
+        }
+        let mut src = SimSource::new(&sc, SimOptions::default()).unwrap();
+        let cfg = AnalysisConfig {
+            calibration: Some(cal.profile.clone()),
+            ..AnalysisConfig::default()
+        };
+        let report = analyze(&mut src, &cfg, &mut NoObserver).unwrap();
+        assert!(
+            report
+                .input
+                .warnings
+                .iter()
+                .all(|w| w.kind != "magnetometer_unreliable"),
+            "{:?}",
+            report.input.warnings
+        );
+    }
+}

@@ -213,7 +213,24 @@ impl<R: Read> CanonicalCsvReader<R> {
                 if let Some((k, v)) = comment.split_once(':') {
                     let (k, v) = (k.trim().to_string(), v.trim().to_string());
                     match k.as_str() {
-                        "start_time" => self.meta.start_time = Some(v.clone()),
+                        "start_time" => {
+                            // Kept as written (the server shows it), but said when no date and
+                            // time can be read from it: the server then cannot pick the
+                            // calibration valid at the recording's start.
+                            if !is_readable_instant(&v) {
+                                self.warnings.push(Warning {
+                                    kind: "unreadable_start_time".into(),
+                                    message: format!(
+                                        "{}: line {}: start_time \"{}\" is not an ISO 8601 date and time (e.g. 2024-03-01T10:00:00+01:00); the recording is read without a known start",
+                                        self.meta.source,
+                                        self.line - 1,
+                                        super::shown(v.as_bytes())
+                                    ),
+                                    t_s: None,
+                                });
+                            }
+                            self.meta.start_time = Some(v.clone());
+                        }
                         "device_id" => self.meta.device_id = Some(v.clone()),
                         "rate_hz" | "nominal_rate_hz" => self.meta.nominal_rate_hz = v.parse().ok(),
                         _ => {}
@@ -422,6 +439,12 @@ enum Next {
     End,
 }
 
+/// Whether `text` names an instant the server can place: an RFC 3339 timestamp, or a civil
+/// date and time without zone (taken as UTC by the server, see docs/server.md).
+fn is_readable_instant(text: &str) -> bool {
+    text.parse::<jiff::Timestamp>().is_ok() || text.parse::<jiff::civil::DateTime>().is_ok()
+}
+
 #[inline]
 fn trim_ascii(b: &[u8]) -> &[u8] {
     let mut s = 0;
@@ -537,6 +560,31 @@ mod tests {
     }
 
     const HEADER10: &str = "t_s,acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps,mag_x_ut,mag_y_ut,mag_z_ut\n";
+
+    #[test]
+    fn a_start_time_that_is_no_date_is_kept_and_said() {
+        for good in [
+            "2020-12-10T14:09:03.815+01:00",
+            "2024-03-01T10:00:00Z",
+            "2024-03-01T10:00:00",
+            "2024-03-01",
+        ] {
+            let text = format!("# start_time: {good}\n{HEADER10}0,0,0,1,1,2,3,10,20,30\n");
+            let r = CanonicalCsvReader::new(text.as_bytes(), "a.csv").unwrap();
+            assert!(r.warnings().is_empty(), "{good}: {:?}", r.warnings());
+        }
+        let text = format!("# device_id: X\n# start_time: last tuesday\n{HEADER10}0,0,0,1,1,2,3,10,20,30\n");
+        let mut r = CanonicalCsvReader::new(text.as_bytes(), "a.csv").unwrap();
+        assert_eq!(r.meta().start_time.as_deref(), Some("last tuesday"));
+        let w = &r.warnings()[0];
+        assert_eq!(w.kind, "unreadable_start_time");
+        assert!(
+            w.message.contains("a.csv: line 2: start_time \"last tuesday\""),
+            "{}",
+            w.message
+        );
+        assert_eq!(read_all(&mut r).unwrap().len(), 1);
+    }
 
     #[test]
     fn reads_ten_and_seven_columns_with_comments_and_crlf() {

@@ -303,6 +303,22 @@ impl Scenario {
         Ok(s)
     }
 
+    /// A calibration session (docs/calibration.md: the six faces, the turns, the free
+    /// rotation) of this scenario's device: its sensor errors ([`SensorErrors::session_errors`]),
+    /// its magnetometer or none, the Earth field of [`MagneticParams`] (undisturbed: a
+    /// calibration is done away from iron), seeded with the scenario's seed. Calibrating it
+    /// gives a profile that fits the recording.
+    pub fn calibration_session(&self) -> crate::calibration::sim_session::SessionConfig {
+        crate::calibration::sim_session::SessionConfig {
+            seed: self.seed,
+            errors: self.sensor.session_errors(),
+            field_ut: self.magnetic.field_ut,
+            inclination_deg: self.magnetic.inclination_deg,
+            magnetometer: self.magnetometer,
+            ..crate::calibration::sim_session::SessionConfig::default()
+        }
+    }
+
     /// Checks the top-level fields; the path, subject, sensor and magnetic parameters are
     /// checked where they are compiled, with the same error type.
     pub fn validate(&self) -> Result<(), ScenarioError> {

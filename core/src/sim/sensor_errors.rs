@@ -177,6 +177,27 @@ impl SensorErrors {
         p
     }
 
+    /// The same device for the calibration-session simulator
+    /// ([`crate::calibration::sim_session`]): K (scale and cross-axis, soft iron for the
+    /// magnetometer), b (hard iron for the magnetometer) and the white noise. The session model
+    /// has no Gauss–Markov drift, quantisation or range; the session lasts minutes, so the
+    /// drift (a bias wander over ~10 min) is left out rather than frozen at some value.
+    pub fn session_errors(&self) -> crate::calibration::sim_session::SensorErrors {
+        let (a, g, m) = (&self.accelerometer, &self.gyroscope, &self.magnetometer);
+        crate::calibration::sim_session::SensorErrors {
+            acc_k: a.k,
+            acc_b_g: a.b,
+            gyr_k: g.k,
+            gyr_b_dps: g.b,
+            gyr_b_drift_dps_per_s: [0.0; 3],
+            mag_b_ut: m.b,
+            mag_s: m.k,
+            acc_noise_g: a.noise_sd,
+            gyr_noise_dps: g.noise_sd,
+            mag_noise_ut: m.noise_sd,
+        }
+    }
+
     /// The profile a realistic calibration session would produce: the true K and b perturbed
     /// by `residuals` (deterministic for a seed).
     pub fn estimated_profile(&self, residuals: &CalibrationResiduals, seed: u64) -> CalibrationProfile {

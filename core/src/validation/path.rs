@@ -118,8 +118,19 @@ pub enum PathElement {
 /// Why a reference path is not usable: the file, the place in it and the reason.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PathError {
-    #[error("{file}: not a valid reference path: {reason}")]
-    Json { file: String, reason: String },
+    /// Not JSON, or JSON the format refuses (an unknown or missing field, a wrong type).
+    #[error("{file}: not a valid reference path: {}", json_reason(.field.as_deref(), .reason))]
+    Json {
+        file: String,
+        /// JSON path of the offending value, e.g. `elements[2].duraton_s` for a misspelt field
+        /// of the third element; `None` when the text is not JSON to begin with (or the
+        /// problem is the document as a whole).
+        field: Option<String>,
+        /// 1-based line of the problem in the text, where serde_json knows it.
+        line: Option<u64>,
+        /// serde_json's message (with its line and column).
+        reason: String,
+    },
     #[error("{file}: {field}: {reason}")]
     Invalid {
         file: String,
@@ -155,14 +166,74 @@ pub struct ReferenceProfile {
     pub events: Vec<TurnEvent>,
 }
 
+fn json_reason(field: Option<&str>, reason: &str) -> String {
+    match field {
+        Some(f) => format!("{f}: {reason}"),
+        None => reason.to_string(),
+    }
+}
+
+/// The JSON path of the value a deserialization error is about. serde_path_to_error gives the
+/// path of the object being read; for an unknown or missing field the field itself is the
+/// offending value, so its name (from serde's message) is appended. An element whose `kind` is
+/// unknown names `elements[i].kind`. An empty path (the document as a whole) gives `None`.
+fn json_field(path: &serde_path_to_error::Path, message: &str) -> Option<String> {
+    let named = |prefix: &str| {
+        let rest = message.strip_prefix(prefix)?;
+        rest.split_once('`').map(|(name, _)| name.to_string())
+    };
+    let last = path.iter().next_back();
+    let leaf = named("unknown field `")
+        .or_else(|| named("missing field `"))
+        .or_else(|| {
+            // Only `PathElement` is an enum (tagged by `kind`) in the format.
+            let in_element = matches!(last, Some(serde_path_to_error::Segment::Seq { .. }));
+            (in_element && message.starts_with("unknown variant `")).then(|| "kind".to_string())
+        });
+    // A struct's unknown key is in the path already; a tagged element's is not (serde reads
+    // the element whole before it looks at its fields).
+    let leaf = leaf.filter(|l| !matches!(last, Some(serde_path_to_error::Segment::Map { key }) if key == l));
+    // `elements[2].label`; a segment serde_path_to_error could not name (`?`, e.g. where the
+    // text stops being JSON) ends the path.
+    let mut base = String::new();
+    for segment in path.iter() {
+        match segment {
+            serde_path_to_error::Segment::Seq { index } => base.push_str(&format!("[{index}]")),
+            serde_path_to_error::Segment::Map { key } | serde_path_to_error::Segment::Enum { variant: key } => {
+                if !base.is_empty() {
+                    base.push('.');
+                }
+                base.push_str(key);
+            }
+            serde_path_to_error::Segment::Unknown => break,
+        }
+    }
+    let base = (!base.is_empty()).then_some(base);
+    match (base, leaf) {
+        (Some(b), Some(l)) => Some(format!("{b}.{l}")),
+        (Some(b), None) => Some(b),
+        (None, l) => l,
+    }
+}
+
 impl ReferencePath {
-    /// Parses and checks a reference path. `file` names the input in every error.
+    /// Parses and checks a reference path. `file` names the input in every error, and every
+    /// error about a value names its JSON path (e.g. `elements[2].duraton_s`).
     pub fn from_json(text: &str, file: &str) -> Result<Self, PathError> {
-        let path: ReferencePath = serde_json::from_str(text).map_err(|e| PathError::Json {
+        let json_error = |field: Option<String>, e: serde_json::Error| PathError::Json {
             file: file.to_string(),
+            field,
+            line: (e.line() > 0).then_some(e.line() as u64),
             // serde_json's message carries line and column.
             reason: e.to_string(),
+        };
+        let mut de = serde_json::Deserializer::from_str(text);
+        let path: ReferencePath = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let field = json_field(e.path(), &e.inner().to_string());
+            json_error(field, e.into_inner())
         })?;
+        // Trailing characters after the document (as `serde_json::from_str` refuses them).
+        de.end().map_err(|e| json_error(None, e))?;
         path.validate(file)?;
         Ok(path)
     }
@@ -421,6 +492,102 @@ mod tests {
         assert_eq!(p, back);
     }
 
+    /// Which `field` a refused path names, and its reason.
+    fn json_refusal(text: &str) -> (Option<String>, Option<u64>, String) {
+        match ReferencePath::from_json(text, "p.json").unwrap_err() {
+            PathError::Json {
+                file,
+                field,
+                line,
+                reason,
+            } => {
+                assert_eq!(file, "p.json");
+                (field, line, reason)
+            }
+            other => panic!("not a JSON refusal: {other}"),
+        }
+    }
+
+    /// docs/validation.md: every error names the JSON path of the value — a misspelt field
+    /// too, not only the values `validate` checks (found in review: serde's "unknown field …
+    /// at line 13 column 4" named no path, and the server's 422 issue had no `field`).
+    #[test]
+    fn json_errors_name_the_json_path() {
+        let text = r#"{
+          "name": "corridor loop",
+          "elements": [
+            {"kind": "leg", "duration_s": 10},
+            {"kind": "turn", "angle_deg": -90},
+            {"kind": "leg", "duraton_s": 5}
+          ]
+        }"#;
+        let (field, line, reason) = json_refusal(text);
+        assert_eq!(field.as_deref(), Some("elements[2].duraton_s"), "{reason}");
+        // serde_json reads a tagged element whole, so it places the problem at the element's
+        // end (line 7 here), not at the field.
+        assert!(matches!(line, Some(6 | 7)), "{reason}");
+        assert!(reason.contains("unknown field `duraton_s`"), "{reason}");
+        for accepted in ["`duration_s`", "`distance_m`", "`label`"] {
+            assert!(reason.contains(accepted), "{reason}");
+        }
+        let e = ReferencePath::from_json(text, "p.json").unwrap_err().to_string();
+        assert!(
+            e.starts_with("p.json: ") && e.contains("elements[2].duraton_s: unknown field"),
+            "{e}"
+        );
+
+        let cases = [
+            (
+                r#"{"name":"x","nmae":"y","elements":[]}"#,
+                Some("nmae"),
+                "unknown field",
+            ),
+            (
+                r#"{"elements":[{"kind":"leg","duration_s":1}]}"#,
+                Some("name"),
+                "missing field",
+            ),
+            (
+                r#"{"name":"x","elements":[{"kind":"turn"}]}"#,
+                Some("elements[0].angle_deg"),
+                "missing field",
+            ),
+            (
+                r#"{"name":"x","elements":[{"duration_s":1}]}"#,
+                Some("elements[0].kind"),
+                "missing field",
+            ),
+            (
+                r#"{"name":"x","elements":[{"kind":"trun","angle_deg":9}]}"#,
+                Some("elements[0].kind"),
+                "unknown variant",
+            ),
+            (
+                r#"{"name":"x","walking_speed_m_s":"fast","elements":[]}"#,
+                Some("walking_speed_m_s"),
+                "invalid type",
+            ),
+            (
+                r#"{"name":"x","elements":[{"kind":"leg","duration_s":1},{"kind":"leg","duration_s":"5"}]}"#,
+                Some("elements[1]"),
+                "invalid type",
+            ),
+            (r#"{"name":"x","elements":{}}"#, Some("elements"), "invalid type"),
+            ("not json", None, "expected"),
+            ("{", None, "EOF"),
+            (
+                r#"{"name":"x","elements":[{"kind":"leg","duration_s":1},"#,
+                Some("elements"),
+                "EOF",
+            ),
+        ];
+        for (text, want, why) in cases {
+            let (field, _, reason) = json_refusal(text);
+            assert_eq!(field.as_deref(), want, "{text}: {reason}");
+            assert!(reason.contains(why), "{text}: {reason}");
+        }
+    }
+
     #[test]
     fn bad_paths_name_the_field_and_reason() {
         let err = |text: &str| ReferencePath::from_json(text, "p.json").unwrap_err().to_string();
@@ -435,6 +602,9 @@ mod tests {
         assert!(e.contains("elements[0].duration_s"), "{e}");
         let e = err(r#"{"name":"x","elements":[{"kind":"leg","duration":5}]}"#);
         assert!(e.contains("unknown field") && e.contains("line"), "{e}");
+        assert!(e.contains("elements[0].duration:"), "{e}");
+        let e = err(r#"{"name":"x","elements":[{"kind":"leg","duration_s":5}]} x"#);
+        assert!(e.contains("trailing characters"), "{e}");
         let e = err(r#"{"name":"x","elements":[]}"#);
         assert!(e.contains("no elements"), "{e}");
         let e = err(r#"{"name":"x","walking_speed_m_s":0,"elements":[{"kind":"leg","distance_m":5}]}"#);

@@ -44,7 +44,8 @@ pub struct Args {
     /// Write the full-rate heading as CSV (`t_s,heading_deg`).
     #[arg(long)]
     pub heading_out: Option<PathBuf>,
-    /// Rate of the decimated heading series in the JSON output, Hz.
+    /// Rate of the decimated heading series in the JSON output, Hz. Above the recording's own
+    /// rate each heading is repeated until the next sample (no interpolation).
     #[arg(long, default_value_t = 5.0)]
     pub heading_rate_hz: f64,
     /// Largest time step integrated, s; a longer one is a gap.

@@ -12,6 +12,7 @@ pub struct Args {
 const LEFTOVER_WAIT: std::time::Duration = std::time::Duration::from_secs(1);
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    args.config.validate()?;
     init_tracing(&args.config.log_format);
     let rt = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
     let result = rt.block_on(rotometer_server::app::serve(args.config));

@@ -58,9 +58,11 @@ pub struct Args {
     /// (for `rotometer analyze --calibration`).
     #[arg(long)]
     pub calibration_out: Option<PathBuf>,
-    /// Also write a simulated calibration session (canonical CSV, 100 Hz: the six faces and the
-    /// turns of docs/calibration.md, with the simulator's default device errors and this
-    /// seed), for `rotometer calibrate` or a session upload to the server.
+    /// Also write a simulated calibration session of the recording's device (canonical CSV,
+    /// 100 Hz: the six faces, the turns and the free rotation of docs/calibration.md, with the
+    /// scenario's sensor errors — bias, scale, cross-axis, hard and soft iron, noise — and
+    /// seed), for `rotometer calibrate` or a session upload to the server: the profile it gives
+    /// fits the recording.
     #[arg(long)]
     pub calibration_session_out: Option<PathBuf>,
     /// Device id written in the calibration session's header (default: the recording's,
@@ -133,14 +135,12 @@ fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
     commit(&tmp, path)
 }
 
-/// Writes a simulated calibration session of device `device_id` through a temporary file.
-fn write_session(path: &Path, seed: u64, device_id: String) -> anyhow::Result<()> {
-    use rotometer_core::calibration::sim_session::{SessionConfig, simulate_session};
+/// Writes a simulated calibration session of the scenario's device (its own sensor errors,
+/// [`Scenario::calibration_session`]), stamped `device_id`, through a temporary file.
+fn write_session(path: &Path, sc: &Scenario, device_id: String) -> anyhow::Result<()> {
+    use rotometer_core::calibration::sim_session::simulate_session;
     use rotometer_core::formats::canonical_writer::CanonicalCsvWriter;
-    let sim = simulate_session(&SessionConfig {
-        seed,
-        ..SessionConfig::default()
-    });
+    let sim = simulate_session(&sc.calibration_session());
     let mut meta = sim.meta.clone();
     meta.device_id = Some(device_id);
     let tmp = partial(path);
@@ -148,7 +148,7 @@ fn write_session(path: &Path, seed: u64, device_id: String) -> anyhow::Result<()
         let file = std::io::BufWriter::new(
             std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?,
         );
-        let mut w = CanonicalCsvWriter::new(file, &meta, true)?;
+        let mut w = CanonicalCsvWriter::new(file, &meta, meta.has_magnetometer)?;
         w.write(&sim.samples)?;
         let mut file = w.finish()?;
         file.flush()?;
@@ -231,7 +231,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .session_device_id
             .clone()
             .unwrap_or_else(|| format!("sim-{}-{}", sc.name, sc.seed));
-        write_session(p, sc.seed, id)?;
+        write_session(p, &sc, id)?;
     }
 
     let mut err = std::io::stderr().lock();

@@ -203,8 +203,6 @@ pub async fn heartbeat(
     Ok(r.rows_affected() == 1)
 }
 
-/// Marks the job succeeded, fenced by the lease owner. Run in the transaction that writes the
-/// results; `false` = the lease was lost and the transaction must be rolled back.
 /// Whether `owner` still holds the running job `id` (false when the lease went to another worker
 /// or the job is gone with its recording).
 pub async fn holds_lease(ex: impl SqliteExecutor<'_>, id: &str, owner: &str) -> sqlx::Result<bool> {
@@ -216,20 +214,27 @@ pub async fn holds_lease(ex: impl SqliteExecutor<'_>, id: &str, owner: &str) -> 
     Ok(n == 1)
 }
 
+/// Marks the job succeeded, fenced by the lease owner. Run in the transaction that writes the
+/// results; `false` = the lease was lost and the transaction must be rolled back.
+/// `method_used` fills a job's `method` when none was asked for (the default was chosen from
+/// the recording and its calibration), so the job says what ran.
 pub async fn complete(
     ex: impl SqliteExecutor<'_>,
     id: &str,
     owner: &str,
     result_id: Option<&str>,
     calibration_profile_id: Option<&str>,
+    method_used: Option<&str>,
 ) -> sqlx::Result<bool> {
     let r = sqlx::query(
         "UPDATE jobs SET state = 'succeeded', progress = 1, result_id = ?, calibration_profile_id = ?, \
+         method = COALESCE(method, ?), \
          error = NULL, lease_owner = NULL, lease_expires_ms = NULL, finished_at = ? \
          WHERE id = ? AND lease_owner = ? AND state = 'running'",
     )
     .bind(result_id)
     .bind(calibration_profile_id)
+    .bind(method_used)
     .bind(now_text())
     .bind(id)
     .bind(owner)

@@ -127,3 +127,27 @@ async fn recordings_from_before_start_utc_get_it_at_start_up() {
     // Nothing left to fill: the unparsable one is looked at again and stays NULL.
     assert_eq!(super::recordings::fill_start_utc(&pool).await.unwrap(), 0);
 }
+
+/// An upgrade interrupted after the validation migration committed its work but before sqlx
+/// recorded it: the next start records it instead of failing on its existing tables.
+#[tokio::test]
+async fn an_interrupted_validation_migration_is_recorded_not_rerun() {
+    let dir = tempfile::tempdir().unwrap();
+    let url = format!("sqlite://{}", dir.path().join("t.db").display());
+    let pool = super::connect(&url).await.unwrap();
+    sqlx::query("DELETE FROM _sqlx_migrations WHERE version = 20260301000001")
+        .execute(&pool)
+        .await
+        .unwrap();
+    pool.close().await;
+    let pool = super::connect(&url).await.expect("start after the interrupted upgrade");
+    let recorded: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM _sqlx_migrations WHERE version = 20260301000001")
+        .fetch_one(&pool)
+        .await
+        .unwrap();
+    assert_eq!(recorded, 1);
+    pool.close().await;
+    // And the recorded row is what sqlx itself would have written: a third start validates
+    // every applied migration's checksum.
+    super::connect(&url).await.expect("checksums agree");
+}

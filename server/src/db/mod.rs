@@ -3,10 +3,10 @@
 //! Handlers and workers never write SQL; they call these functions with a pool or a
 //! transaction. That keeps the SQLite dialect in one place, so PostgreSQL can replace it later.
 //!
-//! SQLite under concurrency (ENGINEERING-NOTES): WAL journal, `synchronous = NORMAL`, a busy
-//! timeout, foreign keys on, and every write transaction starts with `BEGIN IMMEDIATE` — a
+//! SQLite under concurrency (ENGINEERING-NOTES): WAL journal, a busy timeout, foreign keys on, and every write transaction starts with `BEGIN IMMEDIATE` — a
 //! deferred transaction that later upgrades to a write lock fails with SQLITE_BUSY without
-//! waiting for the busy timeout.
+//! waiting for the busy timeout. Unlike the notes' `synchronous = NORMAL`, commits use `FULL`:
+//! an answered upload must survive a power cut (NORMAL may roll back the last WAL commits).
 
 pub mod audit;
 pub mod blobs;
@@ -49,7 +49,10 @@ pub async fn connect(url: &str) -> anyhow::Result<Pool> {
         .with_context(|| format!("database URL '{url}'"))?
         .create_if_missing(true)
         .journal_mode(SqliteJournalMode::Wal)
-        .synchronous(SqliteSynchronous::Normal)
+        // FULL: a commit is on disk before it is answered. With NORMAL a WAL commit can be
+        // rolled back by a power cut; an upload answered 201 would lose its row, and its file
+        // would then be unreferenced.
+        .synchronous(SqliteSynchronous::Full)
         .busy_timeout(BUSY_TIMEOUT)
         .foreign_keys(true);
     let pool = SqlitePoolOptions::new()
@@ -57,11 +60,55 @@ pub async fn connect(url: &str) -> anyhow::Result<Pool> {
         .connect_with(opts)
         .await
         .with_context(|| format!("opening database '{url}'"))?;
-    sqlx::migrate!("../migrations")
-        .run(&pool)
-        .await
-        .context("applying database migrations")?;
+    let migrator = sqlx::migrate!("../migrations");
+    record_committed_validation_migration(&pool, &migrator).await?;
+    migrator.run(&pool).await.context("applying database migrations")?;
     Ok(pool)
+}
+
+/// The validation migration is `-- no-transaction` (it rebuilds `jobs` with foreign keys off)
+/// and commits its own work; sqlx records it as applied only afterwards, in a statement of its
+/// own. A crash between the two leaves its tables in place and the migration unrecorded, and
+/// every later start would fail re-running it ("table reference_paths already exists"). Its
+/// last statement creates the index `validations_study`, inside the one transaction: when that
+/// index exists the migration's work is all there, and it is recorded as applied.
+async fn record_committed_validation_migration(pool: &Pool, migrator: &sqlx::migrate::Migrator) -> anyhow::Result<()> {
+    const VERSION: i64 = 20260301000001;
+    let exists = |kind: &'static str, name: &'static str| async move {
+        sqlx::query_scalar::<_, i64>("SELECT COUNT(*) FROM sqlite_master WHERE type = ? AND name = ?")
+            .bind(kind)
+            .bind(name)
+            .fetch_one(pool)
+            .await
+            .map(|n| n > 0)
+    };
+    if !exists("table", "_sqlx_migrations").await? || !exists("index", "validations_study").await? {
+        return Ok(());
+    }
+    let recorded: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM _sqlx_migrations WHERE version = ?")
+        .bind(VERSION)
+        .fetch_one(pool)
+        .await?;
+    if recorded > 0 {
+        return Ok(());
+    }
+    let m = migrator
+        .iter()
+        .find(|m| m.version == VERSION)
+        .context("the validation migration is missing from the build")?;
+    sqlx::query(
+        "INSERT INTO _sqlx_migrations (version, description, success, checksum, execution_time) VALUES (?, ?, TRUE, ?, 0)",
+    )
+    .bind(VERSION)
+    .bind(m.description.as_ref())
+    .bind(m.checksum.as_ref())
+    .execute(pool)
+    .await?;
+    tracing::warn!(
+        version = VERSION,
+        "the validation migration had committed but was not recorded (interrupted upgrade): recorded now"
+    );
+    Ok(())
 }
 
 /// Starts a write transaction that holds the write lock from its first statement.
@@ -106,10 +153,31 @@ pub struct Page {
     pub offset: i64,
 }
 
-/// A trivial query: does the database answer?
+/// Does the database answer, and is its file still a database? A query alone can be answered
+/// from a connection's page cache: it did while the database file had been emptied and every
+/// other query failed. So the file's header is read from disk too.
 pub async fn ping(pool: &Pool) -> sqlx::Result<()> {
-    sqlx::query_scalar::<_, i64>("SELECT 1")
+    sqlx::query_scalar::<_, i64>("SELECT COUNT(*) FROM _sqlx_migrations")
         .fetch_one(pool)
-        .await
-        .map(|_| ())
+        .await?;
+    let file = pool.connect_options().get_filename().to_path_buf();
+    if file.as_os_str() == ":memory:" {
+        return Ok(());
+    }
+    let mut header = [0u8; 16];
+    let read = tokio::task::spawn_blocking(move || {
+        use std::io::Read;
+        std::fs::File::open(&file)
+            .and_then(|mut f| f.read_exact(&mut header))
+            .map(|()| header)
+    })
+    .await
+    .map_err(|e| sqlx::Error::Io(std::io::Error::other(e)))?;
+    match read {
+        Ok(h) if &h == b"SQLite format 3\0" => Ok(()),
+        Ok(_) => Err(sqlx::Error::Protocol(
+            "the database file is not a SQLite database any more".into(),
+        )),
+        Err(e) => Err(sqlx::Error::Io(e)),
+    }
 }

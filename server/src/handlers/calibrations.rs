@@ -64,7 +64,8 @@ fn norm_opt(v: Option<&str>, name: &str) -> ApiResult<Option<String>> {
 /// recording format), streamed, checked like a recording upload (422 with every problem), and
 /// fitted by a `calibrate` job (201 with `job`); the job's success adds the profile version,
 /// a session failing its checks fails the job with the reasons.
-#[utoipa::path(post, path = "/api/v1/devices/{device}/calibrations", operation_id = "calibrations_create", tag = "calibrations", params(("device" = String, Path, description = "device id"), CreateQuery),
+#[utoipa::path(post, path = "/api/v1/devices/{device}/calibrations", operation_id = "calibrations_create", tag = "calibrations", params(("device" = String, Path, description = "device id"), CreateQuery,
+        ("X-Content-SHA256" = Option<String>, Header, nullable = false, pattern = "^[0-9A-Fa-f]{64}$", description = "for a session file: SHA-256 of its bytes as 64 hex digits (optional); a mismatch is refused with 422 digest-mismatch")),
     responses((status = 201, description = "the calibration profile or its calibration job", body = CalibrationCreated), (status = 422, description = "input not usable; `issues` says where and why (problem+json)", body = crate::error::Problem)))]
 pub async fn create(
     State(st): State<AppState>,

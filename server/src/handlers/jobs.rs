@@ -109,6 +109,15 @@ pub async fn list(
     Query(q): Query<ListQuery>,
 ) -> ApiResult<Json<Paged<Job>>> {
     study_for(&st, &auth, &study, Role::Viewer).await?;
+    const STATES: [&str; 5] = ["queued", "running", "succeeded", "failed", "dead"];
+    if let Some(s) = q.state.as_deref()
+        && !STATES.contains(&s)
+    {
+        return Err(ApiError::bad_request(format!(
+            "state must be one of {}, got {s:?}",
+            STATES.join(", ")
+        )));
+    }
     let page = super::PageQuery {
         limit: q.limit,
         offset: q.offset,

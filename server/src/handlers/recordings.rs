@@ -265,18 +265,21 @@ async fn participant_for_upload(st: &AppState, auth: &Auth, study: &str, p: &str
 /// Uploads a recording as the raw request body (streamed; any size up to the limit).
 /// 201 with the new recording and its job, or 200 with the existing one for identical bytes.
 #[utoipa::path(put, path = "/api/v1/studies/{study}/participants/{participant}/recordings", operation_id = "recordings_upload_raw", tag = "recordings",
-    params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id"), AnalysisOptions), request_body(content = Vec<u8>, content_type = "application/octet-stream"),
+    params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id"), AnalysisOptions,
+        ("X-Content-SHA256" = Option<String>, Header, nullable = false, pattern = "^[0-9A-Fa-f]{64}$", description = "SHA-256 of the file's bytes as 64 hex digits (optional); when given, the stored bytes are checked against it and a mismatch is refused with 422 digest-mismatch, a malformed value with 400")), request_body(content = Vec<u8>, content_type = "application/octet-stream"),
     responses((status = 201, description = "the new recording and its analysis job", body = UploadResponse), (status = 200, description = "these bytes were already uploaded to this study: the existing recording and its newest job", body = UploadResponse),
         (status = 413, description = "body larger than the configured limit (problem+json)", body = crate::error::Problem), (status = 422, description = "input not usable; `issues` says where and why (problem+json)", body = crate::error::Problem)))]
 pub async fn upload_raw(
     State(st): State<AppState>,
     auth: Auth,
     Path((study, p)): Path<(String, String)>,
-    Query(opts): Query<AnalysisOptions>,
+    opts: Result<Query<AnalysisOptions>, ApiError>,
     headers: HeaderMap,
     body: Body,
 ) -> ApiResult<(StatusCode, Json<UploadResponse>)> {
     participant_for_upload(&st, &auth, &study, &p).await?;
+    // Who may upload is said before what is wrong with the request.
+    let Query(opts) = opts?;
     build_config(&opts, None)?; // refuse bad options before receiving the body
     // The full-file check reads the bytes as they arrive, so the upload is not answered one
     // parse later than the transfer ends (it ran after staging before: 61 % of disk speed for
@@ -312,17 +315,22 @@ async fn join_check(check: EarlyCheck) -> ApiResult<analysis::Inspection> {
 /// Uploads a recording as `multipart/form-data` (field `file`; the dashboard's form). Options
 /// are query parameters as for PUT; the file name defaults to the part's file name.
 #[utoipa::path(post, path = "/api/v1/studies/{study}/participants/{participant}/recordings", operation_id = "recordings_upload_multipart", tag = "recordings",
-    params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id"), AnalysisOptions),
+    params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id"), AnalysisOptions,
+        ("X-Content-SHA256" = Option<String>, Header, nullable = false, pattern = "^[0-9A-Fa-f]{64}$", description = "SHA-256 of the file's bytes as 64 hex digits (optional); when given, the stored bytes are checked against it and a mismatch is refused with 422 digest-mismatch, a malformed value with 400")),
     responses((status = 201, description = "the new recording and its analysis job", body = UploadResponse), (status = 200, description = "these bytes were already uploaded to this study: the existing recording and its newest job", body = UploadResponse)))]
 pub async fn upload_multipart(
     State(st): State<AppState>,
     auth: Auth,
     Path((study, p)): Path<(String, String)>,
-    Query(mut opts): Query<AnalysisOptions>,
+    opts: Result<Query<AnalysisOptions>, ApiError>,
     headers: HeaderMap,
-    mut form: Multipart,
+    form: Result<Multipart, axum::extract::multipart::MultipartRejection>,
 ) -> ApiResult<(StatusCode, Json<UploadResponse>)> {
     participant_for_upload(&st, &auth, &study, &p).await?;
+    // Who may upload is said before what is wrong with the request.
+    let Query(mut opts) = opts?;
+    let mut form =
+        form.map_err(|e| ApiError::bad_request(format!("not a multipart/form-data upload: {}", e.body_text())))?;
     build_config(&opts, None)?;
     crate::upload::check_declared_length(&headers, st.config.max_upload_bytes)?;
     let digest = crate::upload::client_digest(&headers)?;
@@ -492,12 +500,14 @@ pub async fn reanalyze(
     responses((status = 204, description = "deleted (audited)"), (status = 403, description = "the token's role does not allow this (problem+json)", body = crate::error::Problem)))]
 pub async fn delete(State(st): State<AppState>, auth: Auth, Path(rec): Path<String>) -> ApiResult<StatusCode> {
     let r = recording_for(&st, &auth, &rec, Role::Admin).await?;
-    let heading_keys: Vec<String> = db::results::list_for_recording(&st.pool, &rec)
+    let mut tx = db::begin_write(&st.pool).await?;
+    // Read under the write lock: a result committed just before the delete is deleted with the
+    // recording, and its heading file must go with it.
+    let heading_keys: Vec<String> = db::results::list_for_recording(&mut *tx, &rec)
         .await?
         .into_iter()
         .map(|x| x.heading_key)
         .collect();
-    let mut tx = db::begin_write(&st.pool).await?;
     if !db::recordings::delete(&mut *tx, &rec).await? {
         return Err(ApiError::not_found(format_args!("recording '{rec}'")));
     }

@@ -158,7 +158,10 @@ pub async fn list_for_study(
     let page = q.page()?;
     let mut out = Vec::new();
     for t in db::tokens::list_for_study(&st.pool, &study, page).await? {
-        let roles = db::tokens::roles(&st.pool, &t.id).await?;
+        // Only this study's roles: the token's roles elsewhere would show this study's admin
+        // the ids of studies they have no access to.
+        let mut roles = db::tokens::roles(&st.pool, &t.id).await?;
+        roles.retain(|r| r.study_id == study);
         out.push(TokenView { token: t, roles });
     }
     Ok(Json(out))
@@ -183,16 +186,18 @@ pub async fn revoke(State(st): State<AppState>, auth: Auth, Path(id): Path<Strin
         }
     }
     let mut tx = db::begin_write(&st.pool).await?;
-    db::tokens::revoke(&mut *tx, &id).await?;
-    db::audit::append(
-        &mut *tx,
-        &auth.actor(),
-        "token.revoke",
-        roles.first().map(|r| r.study_id.as_str()),
-        Some(&id),
-        None,
-    )
-    .await?;
+    // Revoking again answers the same, but only the revocation that happened is audited, in
+    // every study the token had a role in (a server-level entry for a token without roles).
+    if db::tokens::revoke(&mut *tx, &id).await? {
+        let studies: Vec<Option<&str>> = if roles.is_empty() {
+            vec![None]
+        } else {
+            roles.iter().map(|r| Some(r.study_id.as_str())).collect()
+        };
+        for study in studies {
+            db::audit::append(&mut *tx, &auth.actor(), "token.revoke", study, Some(&id), None).await?;
+        }
+    }
     tx.commit().await?;
     Ok(StatusCode::NO_CONTENT)
 }

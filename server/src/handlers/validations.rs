@@ -78,9 +78,16 @@ fn path_view(row: ReferencePathRow, with_path: bool) -> ApiResult<ReferencePathV
 /// A reference path that `ReferencePath::from_json` refuses → 422 with the field it names.
 fn path_problem(e: PathError) -> ApiError {
     let issue = match &e {
-        PathError::Json { file, reason } => Issue {
+        PathError::Json {
+            file,
+            field,
+            line,
+            reason,
+        } => Issue {
             at: Location {
                 file: file.clone(),
+                line: *line,
+                field: field.clone(),
                 ..Location::default()
             },
             reason: reason.clone(),
@@ -392,4 +399,50 @@ pub async fn get(State(st): State<AppState>, auth: Auth, Path(id): Path<String>)
         .await?
         .ok_or_else(|| ApiError::Internal(anyhow::anyhow!("validation {id} without its job")))?;
     Ok(Json(view(v, &job)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn refusal(text: &str) -> (String, Issue) {
+        let e = ReferencePath::from_json(text, UPLOAD_LABEL).unwrap_err();
+        match path_problem(e) {
+            ApiError::Unprocessable { detail, mut issues } => {
+                assert_eq!(issues.len(), 1, "{detail}");
+                (detail, issues.remove(0))
+            }
+            other => panic!("not a 422: {other}"),
+        }
+    }
+
+    /// docs/server.md: the 422 issue's `field` is the JSON path of the value — for a misspelt
+    /// field too (found in review: serde's refusal of `duraton_s` gave an issue without `field`).
+    #[test]
+    fn a_refused_reference_path_names_the_json_path_of_the_field() {
+        let text = r#"{"name": "x", "elements": [
+            {"kind": "leg", "duration_s": 10},
+            {"kind": "turn", "angle_deg": -90},
+            {"kind": "leg", "duraton_s": 5}
+        ]}"#;
+        let (detail, issue) = refusal(text);
+        assert_eq!(issue.at.file, UPLOAD_LABEL);
+        assert_eq!(issue.at.field.as_deref(), Some("elements[2].duraton_s"), "{detail}");
+        assert!(issue.at.line.is_some(), "{detail}");
+        assert!(
+            issue.reason.contains("unknown field `duraton_s`") && issue.reason.contains("`distance_m`"),
+            "{}",
+            issue.reason
+        );
+        assert!(detail.contains("elements[2].duraton_s"), "{detail}");
+        // The problem as sent: `issues[0].field` in the JSON.
+        let json = serde_json::to_value(&issue).unwrap();
+        assert_eq!(json["field"], "elements[2].duraton_s", "{json}");
+
+        // A value the checks refuse keeps its path; text that is no JSON has none.
+        let (_, issue) = refusal(r#"{"name":"x","elements":[{"kind":"leg","distance_m":-3}]}"#);
+        assert_eq!(issue.at.field.as_deref(), Some("elements[0].distance_m"));
+        let (_, issue) = refusal("{");
+        assert_eq!(issue.at.field, None);
+    }
 }

@@ -28,7 +28,12 @@ pub fn choose_profile<'a>(
             .max_by_key(|p| (parse_instant(&p.valid_from), p.version));
         return (
             latest,
-            Some("the recording has no start time: the device's latest calibration profile was used".into()),
+            Some(match start_time {
+                Some(text) => format!(
+                    "the recording's start time \"{text}\" is not a date and time: the device's latest calibration profile was used"
+                ),
+                None => "the recording has no start time: the device's latest calibration profile was used".into(),
+            }),
         );
     };
     let valid = profiles
@@ -134,7 +139,16 @@ pub async fn execute(state: &AppState, owner: &str, job: &Job, progress: Progres
         )
         .await
         .map_err(JobError::Transient)?;
-        if !db::jobs::complete(&mut *tx, &job.id, owner, Some(&result_id), profile_id.as_deref()).await? {
+        if !db::jobs::complete(
+            &mut *tx,
+            &job.id,
+            owner,
+            Some(&result_id),
+            profile_id.as_deref(),
+            Some(&report.method.name),
+        )
+        .await?
+        {
             drop(tx); // rolls back: another worker owns the job now
             return Err(JobError::LeaseLost);
         }
@@ -189,7 +203,14 @@ mod tests {
         // No start time: the latest profile.
         let (p, w) = choose_profile(&ps, None, 30.0);
         assert_eq!(p.unwrap().id, "c");
-        assert!(w.is_some());
+        assert!(w.unwrap().contains("has no start time"));
+        // A start time that is no date: the latest profile, and the text it had.
+        let (p, w) = choose_profile(&ps, Some("last tuesday"), 30.0);
+        assert_eq!(p.unwrap().id, "c");
+        assert!(
+            w.unwrap()
+                .contains("start time \"last tuesday\" is not a date and time")
+        );
         let (p, w) = choose_profile(&[], Some("2024-05-01T00:00:00Z"), 30.0);
         assert!(p.is_none() && w.is_some());
     }

@@ -72,7 +72,7 @@ pub async fn execute(state: &AppState, owner: &str, job: &Job, progress: Progres
         },
     )
     .await?;
-    if !db::jobs::complete(&mut *tx, &job.id, owner, None, Some(&row.id)).await? {
+    if !db::jobs::complete(&mut *tx, &job.id, owner, None, Some(&row.id), None).await? {
         drop(tx);
         return Err(JobError::LeaseLost);
     }

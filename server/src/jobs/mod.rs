@@ -100,7 +100,15 @@ async fn worker_loop(state: AppState, owner: String, mut shutdown: watch::Receiv
         tokio::pin!(woken);
         woken.as_mut().enable();
         match claim(&state, &owner, lease_ms).await {
-            Ok(Some(job)) => run_one(&state, &owner, job, &mut shutdown).await,
+            Ok(Some(job)) => {
+                // A panic in a job ends that job's attempt, not the worker: the heartbeat stops
+                // with it (`AbortOnDrop`), so the lease runs out and the job is claimed again.
+                let id = job.id.clone();
+                let run = std::panic::AssertUnwindSafe(run_one(&state, &owner, job, &mut shutdown));
+                if futures_util::FutureExt::catch_unwind(run).await.is_err() {
+                    tracing::error!(worker = %owner, job = %id, "job panicked; it is retried once its lease runs out");
+                }
+            }
             Ok(None) => {
                 tokio::select! {
                     _ = woken => {}
@@ -117,6 +125,15 @@ async fn worker_loop(state: AppState, owner: String, mut shutdown: watch::Receiv
     tracing::debug!(worker = %owner, "worker stopped");
 }
 
+/// A task aborted when this is dropped, on every way out of the scope, a panic's included.
+struct AbortOnDrop(tokio::task::JoinHandle<()>);
+
+impl Drop for AbortOnDrop {
+    fn drop(&mut self) {
+        self.0.abort();
+    }
+}
+
 async fn claim(state: &AppState, owner: &str, lease_ms: i64) -> sqlx::Result<Option<Job>> {
     let mut tx = db::begin_write(&state.pool).await?;
     let job = db::jobs::claim_next(&mut tx, owner, lease_ms).await?;
@@ -130,13 +147,13 @@ async fn run_one(state: &AppState, owner: &str, job: Job, shutdown: &mut watch::
     tracing::info!(parent: &span, "job started");
     let progress = Progress::default();
     let lease_ms = (state.config.job_lease_s * 1000.0) as i64;
-    let hb = tokio::spawn(heartbeat_loop(
+    let hb = AbortOnDrop(tokio::spawn(heartbeat_loop(
         state.clone(),
         job.id.clone(),
         owner.to_string(),
         lease_ms,
         progress.clone(),
-    ));
+    )));
 
     let work = execute(state, owner, &job, progress.clone());
     tokio::pin!(work);
@@ -145,7 +162,7 @@ async fn run_one(state: &AppState, owner: &str, job: Job, shutdown: &mut watch::
         r = &mut work => Some(r),
         _ = wait_then_sleep(shutdown, grace) => None,
     };
-    hb.abort();
+    drop(hb);
     let pool = &state.pool;
     match outcome {
         Some(Ok(())) => tracing::info!(parent: &span, "job succeeded"),
@@ -239,5 +256,33 @@ mod tests {
         assert_eq!(backoff(2.0, 2), Duration::from_secs(4));
         assert_eq!(backoff(2.0, 4), Duration::from_secs(16));
         assert_eq!(backoff(2.0, 40), MAX_BACKOFF);
+    }
+
+    /// A job's heartbeat must stop when the job panics, or the job stays `running` for ever
+    /// (its lease renewed by a heartbeat nobody stops).
+    #[tokio::test]
+    async fn a_panic_stops_the_heartbeat() {
+        let beats = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        let counter = beats.clone();
+        let heartbeat = tokio::spawn(async move {
+            loop {
+                counter.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                tokio::time::sleep(Duration::from_millis(5)).await;
+            }
+        });
+        let job = std::panic::AssertUnwindSafe(async move {
+            let _hb = AbortOnDrop(heartbeat);
+            tokio::time::sleep(Duration::from_millis(20)).await;
+            panic!("the job panicked");
+        });
+        assert!(futures_util::FutureExt::catch_unwind(job).await.is_err());
+        tokio::time::sleep(Duration::from_millis(20)).await;
+        let after_panic = beats.load(std::sync::atomic::Ordering::SeqCst);
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        assert_eq!(
+            beats.load(std::sync::atomic::Ordering::SeqCst),
+            after_panic,
+            "the heartbeat still runs"
+        );
     }
 }

@@ -175,7 +175,7 @@ pub async fn execute(state: &AppState, owner: &str, job: &Job, progress: Progres
 
     let mut tx = db::begin_write(pool).await?;
     db::validations::set_report(&mut *tx, &v.id, &report_json).await?;
-    if !db::jobs::complete(&mut *tx, &job.id, owner, None, None).await? {
+    if !db::jobs::complete(&mut *tx, &job.id, owner, None, None, None).await? {
         drop(tx); // rolls back: another worker owns the job now
         return Err(JobError::LeaseLost);
     }

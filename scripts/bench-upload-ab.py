@@ -6,8 +6,35 @@ speed from minute to minute, so binaries are only compared round by round).
 Usage: python3 scripts/bench-upload-ab.py FILE ROUNDS BIN [BIN ...]
   e.g. python3 scripts/bench-upload-ab.py target/bench/day24h-50hz.csv 6 /tmp/old target/release/rotometer
 (`rotometer bench` writes target/bench/day24h-50hz.csv). Prints each upload (wall time, server
-CPU, curl CPU) and per binary the median."""
+CPU, curl CPU) and per binary the median.
+
+Every upload sends different bytes (a copy of FILE with one more sample line per upload, made
+before the timing): a repeated file would take the duplicate path, whose staged copy is deleted
+before the answer — on this machine's `discard`-mounted disk that unlink of 290 MB alone takes
+~0.15 s."""
 import json, os, re, subprocess, sys, tempfile, time, urllib.request, signal
+
+_copies = 0
+def unique_copy(src):
+    """A copy of the canonical CSV `src` with `_copies` extra lines repeating its last sample
+    at later times (50 Hz), so no two uploads have the same bytes."""
+    global _copies
+    _copies += 1
+    dst = os.path.join(os.path.dirname(os.path.abspath(src)), "upload-ab.csv")
+    if os.path.exists(dst):
+        os.remove(dst)
+    subprocess.run(["cp", src, dst], check=True)
+    with open(src, "rb") as fh:
+        fh.seek(-4096, os.SEEK_END)
+        last = fh.read().rstrip(b"\n").split(b"\n")[-1].split(b",")
+    t = float(last[0])
+    with open(dst, "ab") as out:
+        for k in range(1, _copies + 1):
+            out.write(b",".join([f"{t + 0.02 * k:.3f}".encode()] + last[1:]) + b"\n")
+    # The copy's own writeback (and the old copy's discard) must not overlap the timed upload.
+    os.sync()
+    time.sleep(1)
+    return dst
 
 def cpu_s(pid):
     with open(f"/proc/{pid}/stat") as f:
@@ -33,6 +60,7 @@ class Srv:
         with urllib.request.urlopen(r) as resp:
             return json.loads(resp.read())
     def upload(self, f):
+        f = unique_copy(f)
         self.n += 1
         sid = self.req("POST", "/api/v1/studies", {"name": f"s{self.n}"})["id"]
         pid = self.req("POST", f"/api/v1/studies/{sid}/participants", {"code": "P"})["id"]

@@ -2,8 +2,9 @@
 //!
 //! Everything goes through the [`BlobStore`] trait so an object store can replace the local
 //! disk without touching handlers. Uploads are always *staged* in a local temporary file first
-//! ([`StagingWriter`] hashes on the way, memory stays bounded by two batches), validated there, and
-//! only then committed; a rejected upload never becomes an object.
+//! ([`StagingWriter`], memory bounded by two batches; the SHA-256 is computed on the way by the
+//! thread that reads the bytes, `crate::upload::Tee`), validated there, and only then committed;
+//! a rejected upload never becomes an object.
 //!
 //! Local layout: `<data>/blobs/ab/cd/abcd…` (read-only files), `<data>/tmp/` for staging.
 
@@ -37,13 +38,74 @@ pub struct Committed {
     pub created: bool,
 }
 
+/// A staging file, deleted when dropped unless committed — on the blocking pool when dropped
+/// inside the runtime: deleting a 290 MB file took 0.16 s on this machine's `discard`-mounted
+/// disk (`time rm`), and a duplicate or refused upload must not stall an async worker that long.
+#[derive(Debug)]
+pub struct StagingFile(Option<tempfile::TempPath>);
+
+impl StagingFile {
+    /// Keeps the file (it was moved into the store): nothing is deleted.
+    fn keep(mut self) {
+        if let Some(p) = self.0.take() {
+            let _ = p.keep();
+        }
+    }
+}
+
+impl std::ops::Deref for StagingFile {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        self.0
+            .as_deref()
+            .expect("a staging file is only emptied by keep or drop")
+    }
+}
+
+impl AsRef<Path> for StagingFile {
+    fn as_ref(&self) -> &Path {
+        self
+    }
+}
+
+impl Drop for StagingFile {
+    fn drop(&mut self) {
+        if let Some(p) = self.0.take() {
+            match tokio::runtime::Handle::try_current() {
+                // Dropping the path deletes the file (also if the runtime drops the task unrun).
+                Ok(rt) => drop(rt.spawn_blocking(move || drop(p))),
+                Err(_) => drop(p),
+            }
+        }
+    }
+}
+
+/// Bytes received and written to a local temporary file, not yet hashed ([`StagingWriter::finish`]).
+#[derive(Debug)]
+pub struct Written {
+    pub size: u64,
+    /// Deleted when dropped unless it becomes a [`Staged`] and is committed.
+    pub file: StagingFile,
+}
+
+impl Written {
+    /// The staged upload, once the SHA-256 of exactly these bytes is known.
+    pub fn hashed(self, sha256: String) -> Staged {
+        Staged {
+            sha256,
+            size: self.size,
+            file: self.file,
+        }
+    }
+}
+
 /// Bytes received and hashed, waiting in a local temporary file.
 #[derive(Debug)]
 pub struct Staged {
     pub sha256: String,
     pub size: u64,
     /// Deleted when dropped unless committed.
-    pub file: tempfile::TempPath,
+    pub file: StagingFile,
 }
 
 impl Staged {
@@ -52,15 +114,15 @@ impl Staged {
     }
 }
 
-/// Receives an upload chunk by chunk into a staging file, hashing on the way (on another thread).
+/// Receives an upload chunk by chunk into a staging file.
 ///
 /// Chunks are kept as they arrived (reference-counted [`Bytes`], no copy) until
 /// [`STAGING_BUFFER_BYTES`] have gathered, then written by a blocking task with `std::fs` while
 /// the next batch is received; at most one batch is in flight. (`tokio::fs::File` behind a
 /// `BufWriter` copied every byte twice in user space — into the `BufWriter`, then into the
 /// file's own buffer — a few per cent of the server's CPU on a 24-hour upload, which is
-/// CPU-bound on two cores.) The SHA-256 is computed on a thread of its own
-/// ([`BackgroundHasher`]).
+/// CPU-bound on two cores.) The writer does not hash: the SHA-256 is computed by the thread that
+/// reads the bytes anyway (`crate::upload::Tee`).
 #[derive(Debug)]
 pub struct StagingWriter {
     /// The file while no batch is in flight.
@@ -74,59 +136,7 @@ pub struct StagingWriter {
     batch: Vec<Bytes>,
     batch_bytes: usize,
     path: tempfile::TempPath,
-    hasher: BackgroundHasher,
     size: u64,
-}
-
-/// Chunks queued for the [`BackgroundHasher`]; a slower hash slows the upload rather than
-/// buffering it.
-const HASH_QUEUE_CHUNKS: usize = 32;
-
-/// The SHA-256 of the chunks given to it, computed on a thread of the blocking pool.
-///
-/// Why a thread of its own: on the receiving task (session 5) the hash made that task the
-/// longest sequential path of an upload — `perf` of a 24-hour upload: the two threads that
-/// ran it had 49 % of the server's samples, SHA-256 27 % — and inside the blocking task that
-/// writes the batches it made *that* task the bottleneck (0.85–0.87 s against 0.74–0.75 s per
-/// upload). On its own thread it runs beside receiving, writing and the file check.
-#[derive(Debug)]
-struct BackgroundHasher {
-    queue: Option<tokio::sync::mpsc::Sender<Bytes>>,
-    task: tokio::task::JoinHandle<String>,
-}
-
-impl BackgroundHasher {
-    fn start() -> Self {
-        let (queue, mut chunks) = tokio::sync::mpsc::channel::<Bytes>(HASH_QUEUE_CHUNKS);
-        let task = tokio::task::spawn_blocking(move || {
-            let mut hasher = Sha256::new();
-            while let Some(chunk) = chunks.blocking_recv() {
-                hasher.update(&chunk);
-            }
-            hex::encode(hasher.finalize())
-        });
-        Self {
-            queue: Some(queue),
-            task,
-        }
-    }
-
-    /// Queues a chunk (a reference-counted clone, no copy).
-    async fn update(&mut self, chunk: Bytes) -> io::Result<()> {
-        let stopped = || io::Error::other("the hashing thread stopped");
-        self.queue
-            .as_ref()
-            .ok_or_else(stopped)?
-            .send(chunk)
-            .await
-            .map_err(|_| stopped())
-    }
-
-    /// The hex digest of everything queued.
-    async fn finish(mut self) -> io::Result<String> {
-        self.queue = None;
-        (&mut self.task).await.map_err(io::Error::other)
-    }
 }
 
 impl StagingWriter {
@@ -145,13 +155,11 @@ impl StagingWriter {
             batch: Vec::new(),
             batch_bytes: 0,
             path,
-            hasher: BackgroundHasher::start(),
             size: 0,
         })
     }
 
     pub async fn write(&mut self, chunk: Bytes) -> io::Result<()> {
-        self.hasher.update(chunk.clone()).await?;
         self.size += chunk.len() as u64;
         self.batch_bytes += chunk.len();
         self.batch.push(chunk);
@@ -223,17 +231,16 @@ impl StagingWriter {
     }
 
     /// Writes what is left, syncs the file; returns what was received.
-    pub async fn finish(mut self) -> io::Result<Staged> {
+    pub async fn finish(mut self) -> io::Result<Written> {
         self.send_batch().await?;
         let file = self.take_file().await?;
         self.wait_background_sync().await?;
         tokio::task::spawn_blocking(move || file.sync_all())
             .await
             .map_err(io::Error::other)??;
-        Ok(Staged {
-            sha256: self.hasher.finish().await?,
+        Ok(Written {
             size: self.size,
-            file: self.path,
+            file: StagingFile(Some(self.path)),
         })
     }
 }
@@ -374,7 +381,7 @@ impl BlobStore for LocalStore {
             let created = place(&staged.file, &dst)?;
             if created {
                 // The file was moved: forget the temp path without deleting.
-                let _ = staged.file.keep();
+                staged.file.keep();
             }
             Ok::<_, io::Error>(created)
         })
@@ -384,9 +391,14 @@ impl BlobStore for LocalStore {
     }
 
     async fn put_bytes(&self, bytes: Vec<u8>) -> io::Result<Committed> {
+        let bytes = Bytes::from(bytes);
+        let for_hash = bytes.clone();
+        let sha256 = tokio::task::spawn_blocking(move || hex::encode(Sha256::digest(&for_hash)))
+            .await
+            .map_err(io::Error::other)?;
         let mut w = StagingWriter::new(&self.staging).await?;
-        w.write(Bytes::from(bytes)).await?;
-        let staged = w.finish().await?;
+        w.write(bytes).await?;
+        let staged = w.finish().await?.hashed(sha256);
         self.commit(staged).await
     }
 
@@ -525,10 +537,9 @@ mod tests {
 
     /// Several batches (chunks of uneven sizes, more than `STAGING_BUFFER_BYTES` in all, one
     /// batch in flight while the next gathers): the file holds exactly the bytes, in order,
-    /// and the digest is theirs.
+    /// and the size is theirs.
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn staging_writes_every_batch_in_order() {
-        use sha2::Digest;
         let dir = tempfile::tempdir().unwrap();
         let mut w = StagingWriter::new(dir.path()).await.unwrap();
         let mut all = Vec::new();
@@ -545,12 +556,11 @@ mod tests {
         assert_eq!(w.size(), all.len() as u64);
         let staged = w.finish().await.unwrap();
         assert_eq!(staged.size, all.len() as u64);
-        assert_eq!(staged.sha256, hex::encode(sha2::Sha256::digest(&all)));
-        assert_eq!(std::fs::read(staged.path()).unwrap(), all);
+        assert_eq!(std::fs::read(&staged.file).unwrap(), all);
     }
 
     /// An upload long enough for background syncs: they start while batches are still being
-    /// written, and the staged bytes and digest are exactly what was sent.
+    /// written, and the staged bytes are exactly what was sent.
     #[tokio::test]
     async fn background_syncs_run_during_a_long_upload() {
         use sha2::Digest;
@@ -581,10 +591,47 @@ mod tests {
         );
         let staged = w.finish().await.unwrap();
         assert_eq!(staged.size, total as u64);
-        assert_eq!(staged.sha256, hex::encode(hasher.finalize()));
-        let on_disk = std::fs::read(staged.path()).unwrap();
+        let on_disk = std::fs::read(&staged.file).unwrap();
         assert_eq!(on_disk.len(), total);
-        assert_eq!(hex::encode(sha2::Sha256::digest(&on_disk)), staged.sha256);
+        assert_eq!(
+            hex::encode(sha2::Sha256::digest(&on_disk)),
+            hex::encode(hasher.finalize())
+        );
+    }
+
+    /// A staging file dropped inside the runtime is deleted on the blocking pool, one dropped
+    /// outside at once; one that was kept is not deleted.
+    #[test]
+    fn staging_files_are_deleted_when_dropped_and_kept_when_committed() {
+        let dir = tempfile::tempdir().unwrap();
+        let new_file = |name: &str| {
+            let p = dir.path().join(name);
+            std::fs::write(&p, b"bytes").unwrap();
+            (StagingFile(Some(tempfile::TempPath::try_from_path(&p).unwrap())), p)
+        };
+        let (outside, p_outside) = new_file("outside");
+        drop(outside);
+        assert!(!p_outside.exists(), "deleted at once outside a runtime");
+
+        let rt = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(1)
+            .enable_time()
+            .build()
+            .unwrap();
+        let (inside, p_inside) = new_file("inside");
+        let (kept, p_kept) = new_file("kept");
+        rt.block_on(async move {
+            drop(inside);
+            kept.keep();
+            for _ in 0..500 {
+                if !p_inside.exists() {
+                    break;
+                }
+                tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+            }
+            assert!(!p_inside.exists(), "deleted on the blocking pool");
+        });
+        assert!(p_kept.exists(), "a kept file stays");
     }
 
     #[tokio::test]

@@ -286,7 +286,7 @@ pub async fn upload_raw(
     // a 24-h CSV, docs/server.md "Benchmark"). It takes no CPU permit: it is paced by the
     // transfer, and a slow client must not hold one of the jobs' permits.
     let (tx, check) = start_check(&opts);
-    let staged = crate::upload::stage_body_tee(&st, &headers, body, Some(tx)).await?;
+    let staged = crate::upload::stage_body_tee(&st, &headers, body, tx).await?;
     register(&st, &auth, &study, &p, &opts, staged, check).await
 }
 
@@ -347,7 +347,7 @@ pub async fn upload_multipart(
         }
         // As for PUT: the full-file check reads the part's bytes while they are staged.
         let (tx, check) = start_check(&opts);
-        let staged = crate::upload::stage_stream_tee(&st, field, digest.as_deref(), Some(tx)).await?;
+        let staged = crate::upload::stage_stream_tee(&st, field, digest.as_deref(), tx).await?;
         return register(&st, &auth, &study, &p, &opts, staged, check).await;
     }
     Err(ApiError::bad_request("the form has no 'file' field"))

@@ -48,8 +48,8 @@ pub async fn turns(State(st): State<AppState>, auth: Auth, Path(study): Path<Str
     .map_err(csv_err)?;
     for r in rows {
         w.write_record([
-            r.participant_code,
-            r.cohort_name.unwrap_or_default(),
+            text_cell(r.participant_code),
+            text_cell(r.cohort_name.unwrap_or_default()),
             r.recording_id,
             r.result_id,
             r.level_deg.to_string(),
@@ -61,6 +61,21 @@ pub async fn turns(State(st): State<AppState>, auth: Auth, Path(study): Path<Str
         .map_err(csv_err)?;
     }
     Ok(csv_response(w.into_inner().map_err(csv_err)?, "turns.csv"))
+}
+
+/// A text cell that a spreadsheet will not run as a formula.
+///
+/// Why: Excel, LibreOffice and Google Sheets take a cell that begins with `=`, `+`, `-`, `@`, a
+/// tab or a carriage return as a formula, so a participant code or cohort name such as
+/// `=HYPERLINK(…)`, typed in by one user of a study, would run in the spreadsheet of another
+/// (OWASP "CSV injection"). Such a cell is exported with a leading `'`, which the spreadsheets
+/// show as plain text; the stored value is unchanged, and every other cell is exported as
+/// stored. Numbers and ids are written by the server and do not pass through here.
+fn text_cell(s: String) -> String {
+    match s.as_bytes().first() {
+        Some(b'=' | b'+' | b'-' | b'@' | b'\t' | b'\r') => format!("'{s}"),
+        _ => s,
+    }
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -103,15 +118,17 @@ pub async fn summary(State(st): State<AppState>, auth: Auth, Path(study): Path<S
     ])
     .map_err(csv_err)?;
     for p in parts {
-        let cohort = p
-            .cohort_id
-            .as_ref()
-            .and_then(|c| cohorts.get(c))
-            .cloned()
-            .unwrap_or_default();
+        let cohort = text_cell(
+            p.cohort_id
+                .as_ref()
+                .and_then(|c| cohorts.get(c))
+                .cloned()
+                .unwrap_or_default(),
+        );
+        let code = text_cell(p.code.clone());
         for l in &p.summary.levels {
             w.write_record([
-                p.code.clone(),
+                code.clone(),
                 cohort.clone(),
                 p.summary.recordings.to_string(),
                 p.summary.walking_hours.to_string(),
@@ -127,4 +144,19 @@ pub async fn summary(State(st): State<AppState>, auth: Auth, Path(study): Path<S
         }
     }
     Ok(csv_response(w.into_inner().map_err(csv_err)?, "summary.csv"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::text_cell;
+
+    #[test]
+    fn cells_a_spreadsheet_would_run_get_a_quote_and_others_stay_as_stored() {
+        for risky in ["=HYPERLINK(\"http://x\")", "+1", "-2+3", "@SUM(A1)", "\tx", "\rx"] {
+            assert_eq!(text_cell(risky.to_string()), format!("'{risky}"));
+        }
+        for plain in ["PD-001", "controls", "Parkinson, left-dominant", "", "a=b", "'quoted"] {
+            assert_eq!(text_cell(plain.to_string()), plain);
+        }
+    }
 }

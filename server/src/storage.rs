@@ -135,7 +135,8 @@ pub struct StagingWriter {
     synced_up_to: u64,
     batch: Vec<Bytes>,
     batch_bytes: usize,
-    path: tempfile::TempPath,
+    /// Deleted (off the async workers) if the upload fails before [`Self::finish`].
+    path: StagingFile,
     size: u64,
 }
 
@@ -154,7 +155,7 @@ impl StagingWriter {
             synced_up_to: 0,
             batch: Vec::new(),
             batch_bytes: 0,
-            path,
+            path: StagingFile(Some(path)),
             size: 0,
         })
     }
@@ -240,7 +241,7 @@ impl StagingWriter {
             .map_err(io::Error::other)??;
         Ok(Written {
             size: self.size,
-            file: StagingFile(Some(self.path)),
+            file: self.path,
         })
     }
 }
@@ -632,6 +633,24 @@ mod tests {
             assert!(!p_inside.exists(), "deleted on the blocking pool");
         });
         assert!(p_kept.exists(), "a kept file stays");
+    }
+
+    /// An upload that fails before it is finished (too large, idle, a broken body) leaves no
+    /// staging file behind.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn an_unfinished_staging_file_is_deleted() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut w = StagingWriter::new(dir.path()).await.unwrap();
+        w.write(Bytes::from(vec![7u8; 3 * STAGING_BUFFER_BYTES])).await.unwrap();
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        drop(w);
+        for _ in 0..500 {
+            if std::fs::read_dir(dir.path()).unwrap().count() == 0 {
+                break;
+            }
+            tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+        }
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     }
 
     #[tokio::test]

@@ -107,7 +107,8 @@ impl SharedDigest {
 pub struct Tee {
     tx: Option<tokio::sync::mpsc::Sender<Bytes>>,
     digest: SharedDigest,
-    /// Resolves (with an error) when the reader is gone, i.e. has hashed all it ever will.
+    /// Resolves when the reader has seen the end of input or is gone, i.e. has hashed all it
+    /// ever will.
     reader_gone: tokio::sync::oneshot::Receiver<()>,
 }
 
@@ -133,7 +134,8 @@ impl Tee {
     /// it took every byte; otherwise (it stopped early) the file is hashed again.
     pub async fn finish(mut self, file: &std::path::Path, size: u64) -> std::io::Result<String> {
         self.tx = None;
-        // The sender is gone, so the reader sees the end; wait until it has taken the last chunk.
+        // The sender is gone, so the reader sees the end; wait until it has taken the last chunk
+        // (not for the rest of the check: a duplicate is answered without it).
         let _ = (&mut self.reader_gone).await;
         let (hex, hashed) = self.digest.current();
         if hashed == size {
@@ -168,8 +170,9 @@ pub struct ChannelReader {
     chunk: Bytes,
     pos: usize,
     digest: SharedDigest,
-    /// Dropped with the reader: tells [`Tee::finish`] that the reader is done.
-    _gone: tokio::sync::oneshot::Sender<()>,
+    /// Sent at the end of input, or dropped with the reader: tells [`Tee::finish`] that the
+    /// reader has hashed all it will.
+    done: Option<tokio::sync::oneshot::Sender<()>>,
 }
 
 impl ChannelReader {
@@ -189,7 +192,7 @@ impl ChannelReader {
                 chunk: Bytes::new(),
                 pos: 0,
                 digest,
-                _gone: gone_tx,
+                done: Some(gone_tx),
             },
         )
     }
@@ -213,7 +216,12 @@ impl std::io::Read for ChannelReader {
                     self.chunk = c;
                     self.pos = 0;
                 }
-                None => return Ok(0),
+                None => {
+                    if let Some(done) = self.done.take() {
+                        let _ = done.send(());
+                    }
+                    return Ok(0);
+                }
             }
         }
         let n = buf.len().min(self.chunk.len() - self.pos);
@@ -378,6 +386,34 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let (file, file_digest) = decoy_file(dir.path(), size);
         assert_eq!(tee.finish(&file, size as u64).await.unwrap(), file_digest);
+    }
+
+    /// The digest is ready once the reader has seen the end of input, while the check may
+    /// still be busy with what it read (a duplicate is answered without waiting for it).
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn the_digest_does_not_wait_for_the_rest_of_the_check() {
+        let (mut tee, mut reader) = ChannelReader::pair();
+        let (release, still_checking) = std::sync::mpsc::channel::<()>();
+        let check = tokio::task::spawn_blocking(move || {
+            let mut all = Vec::new();
+            reader.read_to_end(&mut all).unwrap();
+            still_checking.recv().unwrap(); // the check goes on, holding its reader
+            drop(reader);
+            all.len()
+        });
+        let sent: Vec<u8> = chunks().concat();
+        for c in chunks() {
+            tee.send(c).await;
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let (file, _) = decoy_file(dir.path(), sent.len());
+        let digest = tokio::time::timeout(Duration::from_secs(10), tee.finish(&file, sent.len() as u64))
+            .await
+            .expect("the digest came without waiting for the check to end")
+            .unwrap();
+        assert_eq!(digest, sha_hex(&sent));
+        release.send(()).unwrap();
+        assert_eq!(check.await.unwrap(), sent.len());
     }
 
     /// Staging without a check hashes on a thread of its own, every byte.

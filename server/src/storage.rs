@@ -350,6 +350,15 @@ impl LocalStore {
     }
 }
 
+/// Syncs each of `dirs`, which makes the entries just added to or removed from them durable: a
+/// directory entry (a rename's, a new subdirectory's) is on disk only once its parent is synced.
+fn sync_dirs<'a>(dirs: impl IntoIterator<Item = &'a Path>) -> io::Result<()> {
+    for d in dirs {
+        std::fs::File::open(d)?.sync_all()?;
+    }
+    Ok(())
+}
+
 /// Moves a synced staging file into place, read-only; keeps an existing identical object.
 fn place(src: &Path, dst: &Path) -> io::Result<bool> {
     if dst.exists() {
@@ -361,11 +370,8 @@ fn place(src: &Path, dst: &Path) -> io::Result<bool> {
     let mut perms = std::fs::metadata(dst)?.permissions();
     perms.set_readonly(true);
     std::fs::set_permissions(dst, perms)?;
-    // Make the rename durable, and the two fan-out directories it may have created
-    // (`blobs/ab/cd/<key>`): a directory entry is on disk only once its parent is synced.
-    for d in dir.ancestors().take(3) {
-        std::fs::File::open(d)?.sync_all()?;
-    }
+    // The rename, and the two fan-out directories it may have created (`blobs/ab/cd/<key>`).
+    sync_dirs(dir.ancestors().take(3))?;
     Ok(true)
 }
 
@@ -491,9 +497,7 @@ impl BlobStore for LocalStore {
             }
             // Both directory entries durable: the new one (up to the data directory, where
             // `unreferenced/` may just have been made) and the removed one.
-            for d in dir.ancestors().take(4).chain(src.parent()) {
-                std::fs::File::open(d).and_then(|f| f.sync_all()).map_err(named)?;
-            }
+            sync_dirs(dir.ancestors().take(4).chain(src.parent())).map_err(named)?;
             Ok(Some(dst.display().to_string()))
         })
         .await

@@ -77,7 +77,7 @@ pub const TEE_CHUNKS: usize = 32;
 /// per upload) gave medians of 0.67–0.81 s per upload against 0.82–0.99 s, and 0.88–1.14 s of
 /// server CPU against 0.93–1.37 s (docs/server.md "Benchmark").
 #[derive(Debug, Clone, Default)]
-pub struct SharedDigest(Arc<Mutex<DigestState>>);
+struct SharedDigest(Arc<Mutex<DigestState>>);
 
 #[derive(Debug, Default)]
 struct DigestState {
@@ -109,7 +109,7 @@ pub struct Tee {
     digest: SharedDigest,
     /// Resolves when the reader has seen the end of input or is gone, i.e. has hashed all it
     /// ever will.
-    reader_gone: tokio::sync::oneshot::Receiver<()>,
+    reader_done: tokio::sync::oneshot::Receiver<()>,
 }
 
 impl Tee {
@@ -136,7 +136,7 @@ impl Tee {
         self.tx = None;
         // The sender is gone, so the reader sees the end; wait until it has taken the last chunk
         // (not for the rest of the check: a duplicate is answered without it).
-        let _ = (&mut self.reader_gone).await;
+        let _ = (&mut self.reader_done).await;
         let (hex, hashed) = self.digest.current();
         if hashed == size {
             // The reader takes chunks in the order they were staged and misses, when it stops
@@ -179,20 +179,20 @@ impl ChannelReader {
     /// A sender for [`stage_stream_tee`] and the reader that receives from it.
     pub fn pair() -> (Tee, Self) {
         let (tx, rx) = tokio::sync::mpsc::channel(TEE_CHUNKS);
-        let (gone_tx, gone_rx) = tokio::sync::oneshot::channel();
+        let (done_tx, done_rx) = tokio::sync::oneshot::channel();
         let digest = SharedDigest::default();
         (
             Tee {
                 tx: Some(tx),
                 digest: digest.clone(),
-                reader_gone: gone_rx,
+                reader_done: done_rx,
             },
             Self {
                 rx,
                 chunk: Bytes::new(),
                 pos: 0,
                 digest,
-                done: Some(gone_tx),
+                done: Some(done_tx),
             },
         )
     }

@@ -2,12 +2,34 @@
 // functions (unit-tested in tests/browser/unit/quality.test.mjs); the overview page renders them.
 
 /**
- * Walking time below which a recording's counts are flagged as thin, s (default 30 min).
- * Why: at the paper's rates (tens of 90° turns, a handful of 360° turns per walking hour) half an
- * hour of walking leaves single-digit counts at the higher levels, where one turn more or less
- * moves the LI by 0.1 or more.
+ * Walking time below which a recording's counts are flagged as thin, s, when its analysis does
+ * not say: the pipeline's default `min_walking_s_for_laterality` (15 min,
+ * `rotometer_core::ambulation::AmbulationParams`).
+ * Why one limit: the report sets `ambulation.walking_too_short` at the limit of the parameters it
+ * ran with; the dashboard flags the same recordings (it once used 30 min of its own, so a
+ * recording could be "too short" on one page and fine in its report).
  */
-export const SHORT_WALKING_S = 30 * 60;
+export const SHORT_WALKING_S = 15 * 60;
+
+/**
+ * The walking-time limit a result was analysed with, s: `ambulation_params.
+ * min_walking_s_for_laterality` of its parameters (`params_json` on a result row, or `params`),
+ * else [`SHORT_WALKING_S`]. `null` when the analysis counted over all data (`ambulation: off`):
+ * its counts do not rest on walking time.
+ */
+export function walkingLimitS(result) {
+  let params = result.params;
+  if (params === undefined && typeof result.params_json === 'string') {
+    try {
+      params = JSON.parse(result.params_json);
+    } catch {
+      params = undefined;
+    }
+  }
+  if (params?.ambulation === 'off') return null;
+  const limit = params?.ambulation_params?.min_walking_s_for_laterality;
+  return Number.isFinite(limit) ? limit : SHORT_WALKING_S;
+}
 
 /** Warning kinds, in the order the overview lists them. */
 export const KINDS = {
@@ -21,11 +43,12 @@ export const KINDS = {
 
 /**
  * Warnings of one analysed recording.
- * `rec`: {recording_id, participant_code, file_name}; `result`: {walking_s,
+ * `rec`: {recording_id, participant_code, file_name}; `result`: {walking_s, params_json,
  * calibration_profile_id, calibration_warning, warnings?: [{kind, message}]} — `warnings` is the
- * analysis document's input.warnings when it was loaded, else absent.
+ * analysis document's input.warnings when it was loaded, else absent; the walking-time limit is
+ * the result's own ([`walkingLimitS`]).
  */
-export function recordingWarnings(rec, result, { shortWalkingS = SHORT_WALKING_S } = {}) {
+export function recordingWarnings(rec, result, { shortWalkingS = walkingLimitS(result) } = {}) {
   const out = [];
   const base = { recording_id: rec.recording_id, participant_code: rec.participant_code, file_name: rec.file_name };
   if (result.calibration_warning) {
@@ -35,12 +58,12 @@ export function recordingWarnings(rec, result, { shortWalkingS = SHORT_WALKING_S
       message: result.calibration_warning,
     });
   }
-  if (Number.isFinite(result.walking_s) && result.walking_s < shortWalkingS) {
+  if (shortWalkingS !== null && Number.isFinite(result.walking_s) && result.walking_s < shortWalkingS) {
     const min = (result.walking_s / 60).toFixed(1);
     out.push({
       ...base,
       kind: 'short_walking',
-      message: `${min} min of walking (less than ${Math.round(shortWalkingS / 60)} min): counts at the higher levels are few`,
+      message: `${min} min of walking (less than the analysis's ${+(shortWalkingS / 60).toFixed(1)} min): too few turns for a laterality estimate`,
     });
   }
   for (const w of result.warnings || []) {

@@ -1,7 +1,7 @@
 // Data-quality warnings (web-static/js/quality.js) and LI per day (daily.js).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { recordingWarnings, deviceWarnings, groupByKind, SHORT_WALKING_S } from '../../../web-static/js/quality.js';
+import { recordingWarnings, deviceWarnings, groupByKind, SHORT_WALKING_S, walkingLimitS } from '../../../web-static/js/quality.js';
 import { liPerDay } from '../../../web-static/js/daily.js';
 
 const rec = { recording_id: 're_1', participant_code: 'P01', file_name: 'a.csv' };
@@ -26,6 +26,25 @@ test('short walking time and reader warnings', () => {
   });
   assert.deepEqual(w.map((x) => x.kind), ['short_walking', 'magnetometer_unreliable', 'input']);
   assert.equal(w[0].participant_code, 'P01');
+});
+
+test('the short-walking limit is the one the analysis ran with, as in its report', () => {
+  const kinds = (r) => recordingWarnings(rec, { calibration_warning: null, ...r }).map((w) => w.kind);
+  // No parameters: the pipeline's default, 15 min (the report's min_walking_s_for_laterality).
+  assert.equal(SHORT_WALKING_S, 900);
+  assert.deepEqual(kinds({ walking_s: 899 }), ['short_walking']);
+  assert.deepEqual(kinds({ walking_s: 900 }), []);
+  // A result row's params_json with its own limit: flagged below it, not below the default.
+  const params_json = JSON.stringify({ ambulation: 'on', ambulation_params: { min_walking_s_for_laterality: 3600 } });
+  assert.equal(walkingLimitS({ params_json }), 3600);
+  assert.deepEqual(kinds({ walking_s: 1800, params_json }), ['short_walking']);
+  assert.match(recordingWarnings(rec, { walking_s: 1800, params_json })[0].message, /30\.0 min of walking \(less than the analysis's 60 min\)/);
+  assert.deepEqual(kinds({ walking_s: 1800, params_json: JSON.stringify({ ambulation_params: { min_walking_s_for_laterality: 600 } }) }), []);
+  // Counted over all data: no walking-time flag.
+  assert.equal(walkingLimitS({ params_json: JSON.stringify({ ambulation: 'off' }) }), null);
+  assert.deepEqual(kinds({ walking_s: 0, params_json: JSON.stringify({ ambulation: 'off' }) }), []);
+  // Unreadable parameters fall back to the default.
+  assert.equal(walkingLimitS({ params_json: '{not json' }), 900);
 });
 
 test('devices without profiles, grouping in a fixed order', () => {

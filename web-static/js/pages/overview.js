@@ -208,7 +208,7 @@ export async function render(el, ctx) {
     cohorts.length >= 2 ? h('p', {}, h('a', { href: link('s', studyId, 'c', cohorts[0].id, { vs: cohorts[1].id }) }, 'Compare two cohorts')) : null,
     h('h2', {}, 'Jobs'), jobsBox,
     h('h2', {}, 'Data-quality warnings'),
-    h('p', { class: 'muted small' }, `Calibration missing or older than the server's limit, walking time under ${Math.round(SHORT_WALKING_S / 60)} min, magnetometer flagged unreliable, and other warnings of the readers.`),
+    h('p', { class: 'muted small' }, `Calibration missing or older than the server's limit, walking time under the analysis's limit (min_walking_s_for_laterality, ${Math.round(SHORT_WALKING_S / 60)} min by default), magnetometer flagged unreliable, and other warnings of the readers.`),
     warnBox, scanLine,
     h('h2', {}, 'Participants'), participantTable,
     manageForms(studyId, cohorts, { cohorts: can(who, studyId, 'admin'), participants: can(who, studyId, 'uploader') }),

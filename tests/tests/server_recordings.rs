@@ -1,6 +1,7 @@
 //! Recordings across studies and in time: deleting a recording while the same bytes are being
-//! uploaded to another study loses nothing, and date filters and ordering use the recording's
-//! start as an instant (UTC), not the file's text. Both were found in review.
+//! uploaded to another study loses nothing, deleting one while its analysis runs leaves nothing
+//! behind, and date filters and ordering use the recording's start as an instant (UTC), not the
+//! file's text.
 
 use rotometer_e2e::*;
 use std::time::Duration;
@@ -57,6 +58,78 @@ async fn deleting_while_the_same_bytes_are_uploaded_elsewhere_loses_nothing() {
         ROUNDS as usize + heading_keys.len()
     );
     assert_eq!(count_files(&dir.path().join("tmp")), 0);
+}
+
+/// A recording deleted while its analysis job runs: the delete answers 204 at once, and the job,
+/// which finishes its analysis afterwards, stores nothing — no result row, no heading file left
+/// in the store (`jobs/analyze.rs`: the completion is fenced by the job's lease, and a heading
+/// file it wrote is dropped again) — while the server goes on analysing other uploads.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn deleting_a_recording_while_its_job_runs_leaves_nothing_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let admin = create_admin_token(dir.path());
+    // One worker: the next upload's job starts only once the deleted recording's job is done.
+    let server = Server::start(dir.path(), &[("ROTOMETER_WORKERS", "1")]);
+    let c = server.client(&admin);
+    let fx = Fixture::create(&c, "delete while running").await;
+    // Long enough that the analysis is still running when it is deleted (8 h at 50 Hz).
+    let up = c
+        .put_bytes(
+            &fx.upload_path(&fx.participant_a),
+            canonical_csv(8.0 * 3600.0, 50.0, 5.0, 21),
+        )
+        .await;
+    assert_eq!(up.status, 201, "{}", up.text);
+    let rec = up.json["recording"]["id"].as_str().unwrap().to_string();
+    let job = up.json["job"]["id"].as_str().unwrap().to_string();
+    let start = std::time::Instant::now();
+    loop {
+        let j = c.get(&format!("/api/v1/jobs/{job}")).await;
+        let state = j.json["state"].as_str().unwrap().to_string();
+        assert_ne!(
+            state, "succeeded",
+            "the job finished before the delete; make the input longer"
+        );
+        if state == "running" {
+            break;
+        }
+        assert!(start.elapsed() < JOB_TIMEOUT, "job never started: {}", j.text);
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    let del = c.delete(&format!("/api/v1/recordings/{rec}")).await;
+    assert_eq!(del.status, 204, "{}", del.text);
+    assert_eq!(
+        c.get(&format!("/api/v1/jobs/{job}")).await.status,
+        404,
+        "the job went with it"
+    );
+
+    // The next upload's job runs after the deleted one's worker is done with it.
+    let next = c
+        .put_bytes(&fx.upload_path(&fx.participant_b), canonical_csv(10.0, 50.0, 5.0, 22))
+        .await;
+    assert_eq!(next.status, 201, "{}", next.text);
+    let done = c.wait_job(next.json["job"]["id"].as_str().unwrap(), JOB_TIMEOUT).await;
+    assert_eq!(done["state"], "succeeded", "{done}");
+
+    assert_eq!(c.get(&format!("/api/v1/recordings/{rec}")).await.status, 404);
+    assert_eq!(c.get(&format!("/api/v1/recordings/{rec}/results")).await.status, 404);
+    let recs = c.get(&format!("/api/v1/studies/{}/recordings", fx.study)).await;
+    assert_eq!(recs.json["items"].as_array().unwrap().len(), 1, "{}", recs.text);
+    // In the store: the other recording's file and its heading series, nothing of the deleted one.
+    assert_eq!(count_files(&dir.path().join("blobs")), 2);
+    assert_eq!(count_files(&dir.path().join("tmp")), 0);
+    let audit = c.get(&format!("/api/v1/studies/{}/audit", fx.study)).await;
+    assert!(
+        audit
+            .json
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|e| e["action"] == "recording.delete" && e["target"] == rec.as_str()),
+        "the delete is audited: {}",
+        audit.text
+    );
 }
 
 /// A small canonical CSV that starts at `start_time` (as the file writes it).

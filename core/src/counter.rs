@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 
 /// Turn direction. Left is counter-clockwise seen from above (positive heading change).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 #[serde(rename_all = "lowercase")]
 pub enum Direction {
     Left,
@@ -52,6 +53,7 @@ impl Direction {
 
 /// One counter level's parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct LevelParams {
     /// Nominal turn size, degrees (90, 180, 270, 360).
     pub level_deg: u32,
@@ -63,6 +65,7 @@ pub struct LevelParams {
 
 /// Parameters of all counters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct CounterParams {
     pub levels: Vec<LevelParams>,
 }
@@ -117,6 +120,7 @@ impl CounterParams {
 
 /// A counted turn.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct TurnEvent {
     pub level_deg: u32,
     pub direction: Direction,

@@ -53,11 +53,14 @@ impl fmt::Display for Issue {
 /// A non-fatal finding (a gap, a skipped corrupt sector): the data stays usable and the user is
 /// told. `kind` is a stable machine-readable tag (e.g. `"gap"`, `"corrupt_sector"`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct Warning {
+    /// Stable tag, e.g. `gap`, `corrupt_sector`, `calibration`.
     pub kind: String,
     pub message: String,
-    /// Recording time the warning refers to, seconds from start, where it has one.
+    /// Recording time the warning refers to, seconds from start; absent when it has none.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "utoipa", schema(nullable = false))]
     pub t_s: Option<f64>,
 }
 

@@ -11,6 +11,10 @@
 //! Conventions (ALGORITHM.md §1): time in seconds (f64); acceleration in g; angular rate in °/s
 //! as recorded, rad/s inside the filter; magnetic field in µT. Earth z up; a **left turn is
 //! counter-clockwise seen from above** — a positive heading change — everywhere.
+//!
+//! Feature `utoipa` (off by default): the report and statistics types derive
+//! `utoipa::ToSchema` for the server's OpenAPI document. It is the only trace of HTTP here; the
+//! core builds and tests without it.
 
 pub mod ambulation;
 pub mod calibration;

@@ -10,26 +10,33 @@ use std::collections::BTreeMap;
 /// Version of the signal pipeline; stored with every result so re-analyses can be told apart.
 pub const ALGORITHM_VERSION: &str = concat!("rotometer-core ", env!("CARGO_PKG_VERSION"), " / pipeline 1");
 
+/// The `rotometer analyze --json` document.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct AnalysisReport {
     pub input: InputSummary,
     pub method: MethodSummary,
     /// Ambulation segments (or, with ambulation off, the stretches between gaps).
     pub segments: Vec<Segment>,
     pub turns: Vec<TurnEvent>,
-    /// Keys "90", "180", "270", "360".
+    /// Counts per level, keyed by the level in degrees ("90", "180", "270", "360").
     pub counts: BTreeMap<String, LevelCounts>,
     pub heading: HeadingSeries,
     /// Walking time, wear time, steps, counts per hour of walking and the quality flag;
     /// absent when the analysis ran with ambulation off.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "utoipa", schema(nullable = false))]
     pub ambulation: Option<crate::ambulation::AmbulationSummary>,
 }
 
+/// The report's `input`: the recording as read.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct InputSummary {
     /// File name as given.
     pub source: String,
+    /// `canonical_csv`, `mapped_csv` or `cwa`.
+    #[cfg_attr(feature = "utoipa", schema(value_type = Option<String>, required = true))]
     pub format: Option<crate::recording::Format>,
     pub samples: u64,
     pub duration_s: f64,
@@ -37,15 +44,20 @@ pub struct InputSummary {
     pub rate_hz: f64,
     pub gaps: Vec<Gap>,
     pub warnings: Vec<Warning>,
+    /// Absent when the file names no device.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "utoipa", schema(nullable = false))]
     pub device_id: Option<String>,
+    /// Absent when the file has no start time.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "utoipa", schema(nullable = false))]
     pub start_time: Option<String>,
 }
 
 /// A stretch without samples longer than the pipeline's gap limit. The filter is
 /// re-initialised and the counters are reset after it: nothing is integrated across a gap.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct Gap {
     /// Time of the last sample before the gap, s.
     pub start_s: f64,
@@ -53,13 +65,16 @@ pub struct Gap {
     pub end_s: f64,
 }
 
+/// The report's `method`: how the heading was computed and the turns counted.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct MethodSummary {
     /// "marg", "imu", "raw" or "mag".
     pub name: String,
     /// Madgwick gain, rad/s.
     pub beta: f64,
     /// The calibration profile applied (device id and schema), or `null`.
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub calibration: Option<CalibrationUsed>,
     /// Sensor → body mapping as signed axes (e.g. "-z,y,x"), and how it was chosen.
     pub mounting: String,
@@ -70,21 +85,28 @@ pub struct MethodSummary {
     pub counter: crate::counter::CounterParams,
     /// Largest time step integrated, s; longer steps are gaps.
     pub max_gap_s: f64,
-    /// Why the method was chosen when the user did not choose.
+    /// Why the method was chosen when the user did not choose; absent otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "utoipa", schema(nullable = false))]
     pub method_reason: Option<String>,
 }
 
+/// The calibration profile an analysis applied.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct CalibrationUsed {
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub device_id: Option<String>,
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub calibrated_at: Option<String>,
     pub magnetometer_passed: bool,
 }
 
+/// The gyroscope offset removed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct GyroBiasSummary {
-    /// "auto" or "off".
+    /// "auto", "track" or "off".
     pub mode: String,
     /// The offset removed at the start, °/s (after the profile's bias, if any).
     pub initial_dps: [f64; 3],
@@ -95,31 +117,41 @@ pub struct GyroBiasSummary {
     /// calibrated first, so with a profile this is how far the offset moved from the profile's
     /// bias; 0 with mode "off".
     #[serde(default)]
+    #[cfg_attr(feature = "utoipa", schema(required = true))] // always written; `default` is for old reports
     pub max_drift_dps: f64,
 }
 
+/// A walking segment.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct Segment {
     pub start_s: f64,
     pub end_s: f64,
-    /// Steps detected in the segment, where an ambulation detector ran.
+    /// Steps detected in the segment, where an ambulation detector ran; absent otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "utoipa", schema(nullable = false))]
     pub steps: Option<u64>,
 }
 
+/// Counts at one level.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct LevelCounts {
     pub left: u64,
     pub right: u64,
     /// `(R − L) / (R + L)`; `null` when no turn was counted.
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub laterality_index: Option<f64>,
 }
 
 /// The unwrapped heading (positive = left), decimated for output.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct HeadingSeries {
+    /// Time of the first value, s.
     pub t0_s: f64,
     pub rate_hz: f64,
+    /// Unwrapped heading, degrees.
     pub deg: Vec<f64>,
 }
 

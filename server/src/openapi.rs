@@ -28,8 +28,9 @@ use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
         validations::create_path, validations::list_paths, validations::get_path,
         validations::create, validations::list, validations::get,
     ),
-    // LevelRates is referenced from a hand-written schema (results::rates_per_level) only.
-    components(schemas(crate::error::Problem, results::LevelRatesSchema))
+    // LevelRates is referenced only from a hand-written schema (the `schema_with` of
+    // AmbulationSummary's counts_per_walking_hour in rotometer-core).
+    components(schemas(crate::error::Problem, rotometer_core::ambulation::LevelRates))
 )]
 #[derive(Debug)]
 pub struct ApiDoc;
@@ -207,7 +208,8 @@ mod tests {
         assert!(out.is_empty(), "{method} {path}:\n{}\nvalue: {value}", out.join("\n"));
     }
 
-    /// The summaries' schemas mirror `rotometer_core::stats` (the core has no utoipa): real
+    /// The summaries' schemas are derived from `rotometer_core::stats` (its `utoipa` feature),
+    /// with schema attributes of their own (`required`, `value_type`) that must match serde: real
     /// summaries — with every optional statistic present (n ≥ 6 for the median CI) and absent
     /// (a level nobody turned at, no walking) — serialise to exactly the declared keys (every
     /// Option of these types is always written, so all are required), at every depth.

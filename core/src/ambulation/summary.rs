@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 
 /// Turn rates per hour of walking for one level.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct LevelRates {
     pub left_per_h: f64,
     pub right_per_h: f64,
@@ -16,6 +17,7 @@ pub struct LevelRates {
 
 /// The report's `ambulation` object (present when ambulation detection ran).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct AmbulationSummary {
     /// Total duration of the walking segments, s.
     pub walking_s: f64,
@@ -24,11 +26,14 @@ pub struct AmbulationSummary {
     /// Non-wear time, s.
     pub nonwear_s: f64,
     /// The non-wear periods.
+    // Declared as a report Gap: the same shape (`start_s`, `end_s`), one schema for both.
+    #[cfg_attr(feature = "utoipa", schema(value_type = Vec<crate::report::Gap>))]
     pub nonwear: Vec<NonWear>,
     /// Steps detected in all segments.
     pub steps: u64,
     /// Keys "90", "180", "270", "360": counted turns per hour of walking (`null` rates when
     /// there was no walking).
+    #[cfg_attr(feature = "utoipa", schema(schema_with = rates_per_level))]
     pub counts_per_walking_hour: BTreeMap<String, Option<LevelRates>>,
     /// True when `walking_s` is below `min_walking_s_for_laterality`: the laterality indices
     /// rest on too few turns to be trusted.
@@ -37,7 +42,29 @@ pub struct AmbulationSummary {
     /// Longest delay between a sample and its ambulation decision, s (a property of the
     /// parameters).
     pub max_decision_delay_s: f64,
+    /// The ambulation detector's parameters.
+    #[cfg_attr(feature = "utoipa", schema(value_type = Object))]
     pub params: AmbulationParams,
+}
+
+/// The schema of `counts_per_walking_hour`, `{level: LevelRates | null}`: utoipa cannot derive
+/// a map of optional references. [`LevelRates`] itself must be listed in the document's
+/// components, since nothing derived refers to it.
+#[cfg(feature = "utoipa")]
+fn rates_per_level() -> utoipa::openapi::Object {
+    use utoipa::openapi::schema::{AdditionalProperties, ObjectBuilder, OneOfBuilder, Schema, Type};
+    use utoipa::openapi::{Ref, RefOr};
+    let value = OneOfBuilder::new()
+        .item(Ref::from_schema_name(<LevelRates as utoipa::ToSchema>::name()))
+        .item(ObjectBuilder::new().schema_type(Type::Null))
+        .build();
+    ObjectBuilder::new()
+        .description(Some(
+            "Keys \"90\", \"180\", \"270\", \"360\": counted turns per hour of walking (`null` rates when \
+             there was no walking).",
+        ))
+        .additional_properties(Some(AdditionalProperties::RefOr(RefOr::T(Schema::OneOf(value)))))
+        .build()
 }
 
 impl AmbulationSummary {

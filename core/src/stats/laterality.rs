@@ -67,24 +67,34 @@ impl RecordingCounts {
 
 /// One level of a participant's pooled counts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct ParticipantLevel {
     pub level_deg: u32,
     pub left: u64,
     pub right: u64,
-    /// `(R − L) / (R + L)`; `None` when no turn was counted.
+    /// `(R − L) / (R + L)`; `None` (`null`) when no turn was counted.
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub laterality_index: Option<f64>,
-    /// Two-sided exact binomial test of R vs L against p = ½; `None` when no turn was counted.
+    /// Two-sided exact binomial test of R vs L against p = ½; `None` (`null`) when no turn was counted.
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub binomial_p: Option<f64>,
-    /// Left turns per hour of walking; `None` when no walking time was recorded.
+    /// Left turns per hour of walking; `None` (`null`) when no walking time was recorded.
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub left_per_hour: Option<f64>,
-    /// Right turns per hour of walking; `None` when no walking time was recorded.
+    /// Right turns per hour of walking; `None` (`null`) when no walking time was recorded.
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub right_per_hour: Option<f64>,
 }
 
 /// All of a participant's recordings pooled.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
+#[cfg_attr(feature = "utoipa", schema(as = ParticipantSummaryFields))]
 pub struct ParticipantSummary {
+    /// Analysed recordings pooled.
+    #[cfg_attr(feature = "utoipa", schema(value_type = u64))]
     pub recordings: usize,
+    /// Walking time the counts come from, s.
     pub walking_s: f64,
     pub walking_hours: f64,
     /// Ascending by level.
@@ -178,30 +188,44 @@ pub fn pooled_participant_summary(
 }
 
 /// One level of a cohort summary. Statistics are over the participants with turns at this
-/// level; all are `None` when there is none.
+/// level; all are `None` (`null`) when there is none.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct CohortLevelSummary {
     pub level_deg: u32,
     /// Participants with at least one turn at this level (their LI is defined).
+    #[cfg_attr(feature = "utoipa", schema(value_type = u64))]
     pub n: usize,
     /// Participants left out because they had no turn at this level.
+    #[cfg_attr(feature = "utoipa", schema(value_type = u64))]
     pub n_without_turns: usize,
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub mean_li: Option<f64>,
-    /// t interval of the mean LI (95 %); `None` for n < 2.
+    /// t interval of the mean LI (95 %); `None` (`null`) for n < 2.
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub mean_li_ci: Option<ConfidenceInterval>,
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub median_li: Option<f64>,
-    /// Order-statistic interval of the median LI (95 %); `None` for n < 6.
+    /// Order-statistic interval of the median LI (95 %); `None` (`null`) for n < 6.
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub median_li_ci: Option<ConfidenceInterval>,
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub sd_li: Option<f64>,
     /// Fraction of participants with LI < 0 (more left than right turns).
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub share_left_biased: Option<f64>,
     /// Wilcoxon signed-rank test of the LIs against 0.
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub wilcoxon: Option<WilcoxonResult>,
 }
 
 /// Per-level summary of a cohort.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
+#[cfg_attr(feature = "utoipa", schema(as = CohortSummaryFields))]
 pub struct CohortSummary {
+    /// Participants with analysed recordings.
+    #[cfg_attr(feature = "utoipa", schema(value_type = u64))]
     pub participants: usize,
     /// Ascending by level.
     pub levels: Vec<CohortLevelSummary>,
@@ -248,24 +272,37 @@ pub fn cohort_summary(participants: &[ParticipantSummary]) -> Result<CohortSumma
 
 /// One level of a comparison of cohort A with cohort B.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct LevelComparison {
     pub level_deg: u32,
     /// Participants of A (B) with turns at this level.
+    #[cfg_attr(feature = "utoipa", schema(value_type = u64))]
     pub n_a: usize,
+    #[cfg_attr(feature = "utoipa", schema(value_type = u64))]
     pub n_b: usize,
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub median_li_a: Option<f64>,
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub median_li_b: Option<f64>,
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub mean_li_a: Option<f64>,
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub mean_li_b: Option<f64>,
-    /// Mann–Whitney U test of A's LIs against B's (`u_x` is A's U); `None` when either cohort
+    /// Mann–Whitney U test of A's LIs against B's (`u_x` is A's U); `None` (`null`) when either cohort
     /// has no participant with turns at this level.
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub mann_whitney: Option<MannWhitneyResult>,
 }
 
 /// Per-level comparison of two cohorts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
+#[cfg_attr(feature = "utoipa", schema(as = CohortComparisonFields))]
 pub struct CohortComparison {
+    /// Participants of cohort A (B) with analysed recordings.
+    #[cfg_attr(feature = "utoipa", schema(value_type = u64))]
     pub participants_a: usize,
+    #[cfg_attr(feature = "utoipa", schema(value_type = u64))]
     pub participants_b: usize,
     /// Ascending by level.
     pub levels: Vec<LevelComparison>,

@@ -20,8 +20,12 @@ pub const EXACT_MAX_SMALLER_N: usize = 8;
 
 /// Result of [`mann_whitney_u`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
+#[cfg_attr(feature = "utoipa", schema(description = "Mann–Whitney U test."))]
 pub struct MannWhitneyResult {
+    #[cfg_attr(feature = "utoipa", schema(value_type = u64))]
     pub n_x: usize,
+    #[cfg_attr(feature = "utoipa", schema(value_type = u64))]
     pub n_y: usize,
     /// U of the first sample: the number of pairs (x, y) with x > y, ties counting ½
     /// (SciPy's `statistic`).
@@ -30,6 +34,7 @@ pub struct MannWhitneyResult {
     pub u_y: f64,
     /// Standardised max(u_x, u_y) with continuity correction, when the normal approximation
     /// was used.
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub z: Option<f64>,
     /// Two-sided p-value.
     pub p_value: f64,

@@ -63,6 +63,7 @@ pub enum StatsError {
 
 /// How a p-value was obtained, so a reader can tell an exact from an approximate one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum PValueMethod {
     /// Exact null distribution (no ties, no zeros).

@@ -24,10 +24,14 @@ pub const CONDITIONAL_MAX_N: usize = 13;
 
 /// Result of [`wilcoxon_signed_rank`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
+#[cfg_attr(feature = "utoipa", schema(description = "Wilcoxon signed-rank test against 0."))]
 pub struct WilcoxonResult {
     /// Values given.
+    #[cfg_attr(feature = "utoipa", schema(value_type = u64))]
     pub n: usize,
     /// Values that are not zero (the ones ranked).
+    #[cfg_attr(feature = "utoipa", schema(value_type = u64))]
     pub n_nonzero: usize,
     /// min(R+, R−): SciPy's two-sided `statistic`.
     pub statistic: f64,
@@ -37,6 +41,7 @@ pub struct WilcoxonResult {
     pub r_minus: f64,
     /// (R+ − E[R+]) / sd(R+) with tie correction, when the normal approximation was used;
     /// positive when positive values dominate (SciPy reports −|z|).
+    #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub z: Option<f64>,
     /// Two-sided p-value.
     pub p_value: f64,

@@ -8,8 +8,8 @@ use crate::db::{self, results::ResultRow};
 use crate::error::{ApiError, ApiResult};
 use crate::extract::{Json, Path, Query};
 use axum::extract::State;
+use rotometer_core::report::{AnalysisReport, HeadingSeries};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[into_params(parameter_in = Query)]
@@ -110,7 +110,7 @@ pub async fn list(
 
 /// The decimated heading series of a result: `{t0_s, rate_hz, deg: […]}` (positive = left).
 #[utoipa::path(get, path = "/api/v1/recordings/{recording}/heading", operation_id = "results_heading", tag = "results", params(("recording" = String, Path, description = "recording id"), ResultQuery),
-    responses((status = 200, description = "the decimated heading series", body = HeadingSeriesSchema)))]
+    responses((status = 200, description = "the decimated heading series", body = HeadingSeries)))]
 pub async fn heading(
     State(st): State<AppState>,
     auth: Auth,
@@ -124,252 +124,17 @@ pub async fn heading(
     Ok(Json(v))
 }
 
-// The schema of the stored report (`rotometer_core::report::AnalysisReport`, README "Output
-// fields"). The core does not depend on utoipa, so these mirror its JSON; the e2e test
-// `server_openapi` holds them to a real result, key by key at every depth.
+// The schema of the stored report: `rotometer_core::report::AnalysisReport` (README "Output
+// fields"), whose types derive their schemas with rotometer-core's `utoipa` feature; the e2e
+// test `server_openapi` holds them to a real result, key by key at every depth.
 
 /// `GET …/result`: the `rotometer analyze --json` document plus `provenance`.
 #[derive(Debug, utoipa::ToSchema)]
-#[allow(dead_code)] // schema only
+#[allow(dead_code)] // schema only: `get` adds `provenance` to the stored JSON as is
 pub struct ResultDocument {
-    pub input: InputSchema,
-    pub method: MethodSchema,
-    /// Ambulation segments (or, with ambulation off, the stretches between gaps).
-    pub segments: Vec<SegmentSchema>,
-    pub turns: Vec<TurnSchema>,
-    /// Counts per level, keyed by the level in degrees ("90", "180", "270", "360").
-    pub counts: BTreeMap<String, LevelCountsSchema>,
-    pub heading: HeadingSeriesSchema,
-    /// Walking time, wear time, steps, counts per hour of walking and the quality flag;
-    /// absent when the analysis ran with ambulation off.
-    #[schema(nullable = false)]
-    pub ambulation: Option<AmbulationSchema>,
+    #[serde(flatten)]
+    pub report: AnalysisReport,
     pub provenance: Provenance,
-}
-
-/// The report's `input` (`rotometer_core::report::InputSummary`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = InputSummary)]
-#[allow(dead_code)] // schema only
-pub struct InputSchema {
-    /// File name as given.
-    pub source: String,
-    /// `canonical_csv`, `mapped_csv` or `cwa`.
-    #[schema(required = true)]
-    pub format: Option<String>,
-    pub samples: u64,
-    pub duration_s: f64,
-    /// Effective sampling rate, excluding gaps.
-    pub rate_hz: f64,
-    pub gaps: Vec<GapSchema>,
-    pub warnings: Vec<WarningSchema>,
-    /// Absent when the file names no device.
-    #[schema(nullable = false)]
-    pub device_id: Option<String>,
-    /// Absent when the file has no start time.
-    #[schema(nullable = false)]
-    pub start_time: Option<String>,
-}
-
-/// A stretch without samples (`rotometer_core::report::Gap`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = Gap)]
-#[allow(dead_code)] // schema only
-pub struct GapSchema {
-    pub start_s: f64,
-    pub end_s: f64,
-}
-
-/// A non-fatal finding (`rotometer_core::error::Warning`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = Warning)]
-#[allow(dead_code)] // schema only
-pub struct WarningSchema {
-    /// Stable tag, e.g. `gap`, `corrupt_sector`, `calibration`.
-    pub kind: String,
-    pub message: String,
-    /// Recording time the warning refers to, s; absent when it has none.
-    #[schema(nullable = false)]
-    pub t_s: Option<f64>,
-}
-
-/// The report's `method` (`rotometer_core::report::MethodSummary`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = MethodSummary)]
-#[allow(dead_code)] // schema only
-pub struct MethodSchema {
-    /// `marg`, `imu`, `raw` or `mag`.
-    pub name: String,
-    /// Madgwick gain, rad/s.
-    pub beta: f64,
-    /// The calibration profile applied, or `null`.
-    #[schema(required = true)]
-    pub calibration: Option<CalibrationUsedSchema>,
-    /// Sensor → body mapping as signed axes (e.g. `-z,y,x`).
-    pub mounting: String,
-    pub mounting_source: String,
-    pub algorithm_version: String,
-    pub gyro_bias: GyroBiasSchema,
-    pub counter: CounterParamsSchema,
-    /// Largest time step integrated, s.
-    pub max_gap_s: f64,
-    /// Why the method was chosen when the user did not choose; absent otherwise.
-    #[schema(nullable = false)]
-    pub method_reason: Option<String>,
-}
-
-/// The calibration profile an analysis applied (`rotometer_core::report::CalibrationUsed`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = CalibrationUsed)]
-#[allow(dead_code)] // schema only
-pub struct CalibrationUsedSchema {
-    #[schema(required = true)]
-    pub device_id: Option<String>,
-    #[schema(required = true)]
-    pub calibrated_at: Option<String>,
-    pub magnetometer_passed: bool,
-}
-
-/// The gyroscope offset removed (`rotometer_core::report::GyroBiasSummary`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = GyroBiasSummary)]
-#[allow(dead_code)] // schema only
-pub struct GyroBiasSchema {
-    /// `auto`, `track` or `off`.
-    pub mode: String,
-    /// Offset removed at the start, °/s (x, y, z).
-    pub initial_dps: [f64; 3],
-    pub rest_windows: u64,
-    /// Largest run-time offset removed, °/s.
-    pub max_drift_dps: f64,
-}
-
-/// The turn counters' parameters (`rotometer_core::counter::CounterParams`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = CounterParams)]
-#[allow(dead_code)] // schema only
-pub struct CounterParamsSchema {
-    pub levels: Vec<LevelParamsSchema>,
-}
-
-/// One counter level (`rotometer_core::counter::LevelParams`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = LevelParams)]
-#[allow(dead_code)] // schema only
-pub struct LevelParamsSchema {
-    pub level_deg: u32,
-    pub threshold_deg: f64,
-    pub hysteresis_deg: f64,
-}
-
-/// A walking segment (`rotometer_core::report::Segment`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = Segment)]
-#[allow(dead_code)] // schema only
-pub struct SegmentSchema {
-    pub start_s: f64,
-    pub end_s: f64,
-    /// Steps detected, where an ambulation detector ran; absent otherwise.
-    #[schema(nullable = false)]
-    pub steps: Option<u64>,
-}
-
-/// Turn direction (`rotometer_core::counter::Direction`).
-#[derive(Debug, Serialize, utoipa::ToSchema)]
-#[schema(as = Direction)]
-#[serde(rename_all = "lowercase")]
-#[allow(dead_code)] // schema only
-pub enum DirectionSchema {
-    Left,
-    Right,
-}
-
-/// One counted turn (`rotometer_core::counter::TurnEvent`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = TurnEvent)]
-#[allow(dead_code)] // schema only
-pub struct TurnSchema {
-    pub level_deg: u32,
-    pub direction: DirectionSchema,
-    /// The turn began, s.
-    pub start_s: f64,
-    /// The threshold was reached, s.
-    pub end_s: f64,
-    /// Heading change up to the threshold crossing, degrees (positive = left).
-    pub angle_deg: f64,
-}
-
-/// Counts at one level (`rotometer_core::report::LevelCounts`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = LevelCounts)]
-#[allow(dead_code)] // schema only
-pub struct LevelCountsSchema {
-    pub left: u64,
-    pub right: u64,
-    /// `(R − L) / (R + L)`; `null` when no turn was counted.
-    #[schema(required = true)]
-    pub laterality_index: Option<f64>,
-}
-
-/// The decimated heading series, positive = left (`rotometer_core::report::HeadingSeries`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = HeadingSeries)]
-#[allow(dead_code)] // schema only
-pub struct HeadingSeriesSchema {
-    /// Time of the first value, s.
-    pub t0_s: f64,
-    pub rate_hz: f64,
-    /// Unwrapped heading, degrees.
-    pub deg: Vec<f64>,
-}
-
-/// The report's `ambulation` (`rotometer_core::ambulation::AmbulationSummary`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = AmbulationSummary)]
-#[allow(dead_code)] // schema only
-pub struct AmbulationSchema {
-    /// Total duration of the walking segments, s.
-    pub walking_s: f64,
-    /// Time covered by data minus non-wear, s.
-    pub wear_s: f64,
-    pub nonwear_s: f64,
-    pub nonwear: Vec<GapSchema>,
-    pub steps: u64,
-    /// Keys "90", "180", "270", "360": turns per hour of walking (`null` without walking).
-    #[schema(schema_with = rates_per_level)]
-    pub counts_per_walking_hour: BTreeMap<String, Option<LevelRatesSchema>>,
-    /// Walking time below `min_walking_s_for_laterality`: the LIs rest on too few turns.
-    pub walking_too_short: bool,
-    pub min_walking_s_for_laterality: f64,
-    pub max_decision_delay_s: f64,
-    /// The ambulation detector's parameters (`rotometer_core::ambulation::AmbulationParams`).
-    #[schema(value_type = Object)]
-    pub params: serde_json::Value,
-}
-
-/// `{level: LevelRates | null}` (utoipa cannot derive a map of optional references).
-fn rates_per_level() -> utoipa::openapi::Object {
-    use utoipa::openapi::schema::{AdditionalProperties, ObjectBuilder, OneOfBuilder, Schema, Type};
-    use utoipa::openapi::{Ref, RefOr};
-    let value = OneOfBuilder::new()
-        .item(Ref::from_schema_name("LevelRates"))
-        .item(ObjectBuilder::new().schema_type(Type::Null))
-        .build();
-    ObjectBuilder::new()
-        .description(Some(
-            "Keys \"90\", \"180\", \"270\", \"360\": turns per hour of walking (`null` without walking).",
-        ))
-        .additional_properties(Some(AdditionalProperties::RefOr(RefOr::T(Schema::OneOf(value)))))
-        .build()
-}
-
-/// Turns per hour of walking at one level (`rotometer_core::ambulation::LevelRates`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = LevelRates)]
-#[allow(dead_code)] // schema only
-pub struct LevelRatesSchema {
-    pub left_per_h: f64,
-    pub right_per_h: f64,
 }
 
 #[cfg(test)]

@@ -68,7 +68,6 @@ pub struct ParticipantSummaryView {
     pub cohort_id: Option<String>,
     /// recordings, walking_s, walking_hours, levels (`rotometer_core::stats::ParticipantSummary`).
     #[serde(flatten)]
-    #[schema(value_type = ParticipantSummaryFields)]
     pub summary: ParticipantSummary,
 }
 
@@ -127,7 +126,6 @@ pub struct CohortSummaryView {
     pub name: String,
     /// participants (with analysed recordings), levels (`rotometer_core::stats::CohortSummary`).
     #[serde(flatten)]
-    #[schema(value_type = CohortSummaryFields)]
     pub summary: CohortSummary,
     pub participant_summaries: Vec<ParticipantSummaryView>,
 }
@@ -171,7 +169,6 @@ pub struct ComparisonView {
     pub cohort_b: String,
     /// participants_a, participants_b, levels (`rotometer_core::stats::CohortComparison`).
     #[serde(flatten)]
-    #[schema(value_type = CohortComparisonFields)]
     pub comparison: CohortComparison,
 }
 
@@ -206,178 +203,6 @@ pub async fn compare(
         cohort_b: q.b,
         comparison,
     }))
-}
-
-// The schemas of the `rotometer_core::stats` types the views flatten. The core does not depend
-// on utoipa, so these mirror the core's JSON field for field; `openapi::tests` holds them to
-// the real serialisation (every key, both ways) and the e2e test `server_openapi` to the
-// served responses.
-
-/// A participant's pooled totals (`rotometer_core::stats::ParticipantSummary`).
-#[derive(Debug, utoipa::ToSchema)]
-#[allow(dead_code)] // schema only
-pub struct ParticipantSummaryFields {
-    /// Analysed recordings pooled.
-    pub recordings: u64,
-    /// Walking time the counts come from, s.
-    pub walking_s: f64,
-    pub walking_hours: f64,
-    /// Ascending by level.
-    pub levels: Vec<ParticipantLevelSchema>,
-}
-
-/// One level of a participant's pooled counts (`rotometer_core::stats::ParticipantLevel`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = ParticipantLevel)]
-#[allow(dead_code)] // schema only
-pub struct ParticipantLevelSchema {
-    pub level_deg: u32,
-    pub left: u64,
-    pub right: u64,
-    /// `(R − L) / (R + L)`; `null` when no turn was counted.
-    #[schema(required = true)]
-    pub laterality_index: Option<f64>,
-    /// Two-sided exact binomial test of R vs L against p = ½; `null` when no turn was counted.
-    #[schema(required = true)]
-    pub binomial_p: Option<f64>,
-    /// Left turns per hour of walking; `null` without walking time.
-    #[schema(required = true)]
-    pub left_per_hour: Option<f64>,
-    /// Right turns per hour of walking; `null` without walking time.
-    #[schema(required = true)]
-    pub right_per_hour: Option<f64>,
-}
-
-/// A cohort's per-level summary (`rotometer_core::stats::CohortSummary`).
-#[derive(Debug, utoipa::ToSchema)]
-#[allow(dead_code)] // schema only
-pub struct CohortSummaryFields {
-    /// Participants with analysed recordings.
-    pub participants: u64,
-    /// Ascending by level.
-    pub levels: Vec<CohortLevelSchema>,
-}
-
-/// One level of a cohort summary (`rotometer_core::stats::CohortLevelSummary`); the statistics
-/// are over the participants with turns at this level, all `null` when there is none.
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = CohortLevelSummary)]
-#[allow(dead_code)] // schema only
-pub struct CohortLevelSchema {
-    pub level_deg: u32,
-    /// Participants with at least one turn at this level.
-    pub n: u64,
-    /// Participants left out because they had no turn at this level.
-    pub n_without_turns: u64,
-    #[schema(required = true)]
-    pub mean_li: Option<f64>,
-    /// t interval of the mean LI (95 %); `null` for n < 2.
-    #[schema(required = true)]
-    pub mean_li_ci: Option<ConfidenceIntervalSchema>,
-    #[schema(required = true)]
-    pub median_li: Option<f64>,
-    /// Order-statistic interval of the median LI (95 %); `null` for n < 6.
-    #[schema(required = true)]
-    pub median_li_ci: Option<ConfidenceIntervalSchema>,
-    #[schema(required = true)]
-    pub sd_li: Option<f64>,
-    /// Fraction of participants with LI < 0.
-    #[schema(required = true)]
-    pub share_left_biased: Option<f64>,
-    /// Wilcoxon signed-rank test of the LIs against 0.
-    #[schema(required = true)]
-    pub wilcoxon: Option<WilcoxonSchema>,
-}
-
-/// A two-sided confidence interval (`rotometer_core::stats::ConfidenceInterval`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = ConfidenceInterval)]
-#[allow(dead_code)] // schema only
-pub struct ConfidenceIntervalSchema {
-    /// Nominal coverage, e.g. 0.95.
-    pub level: f64,
-    pub lower: f64,
-    pub upper: f64,
-}
-
-/// How a p-value was obtained (`rotometer_core::stats::PValueMethod`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = PValueMethod)]
-#[serde(rename_all = "snake_case")]
-#[allow(dead_code)] // schema only
-pub enum PValueMethodSchema {
-    Exact,
-    ExactConditional,
-    Asymptotic,
-    Degenerate,
-}
-
-/// Wilcoxon signed-rank test against 0 (`rotometer_core::stats::WilcoxonResult`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = WilcoxonResult)]
-#[allow(dead_code)] // schema only
-pub struct WilcoxonSchema {
-    pub n: u64,
-    pub n_nonzero: u64,
-    /// min(R+, R−).
-    pub statistic: f64,
-    pub r_plus: f64,
-    pub r_minus: f64,
-    /// With the normal approximation only.
-    #[schema(required = true)]
-    pub z: Option<f64>,
-    pub p_value: f64,
-    pub method: PValueMethodSchema,
-}
-
-/// A comparison of two cohorts per level (`rotometer_core::stats::CohortComparison`).
-#[derive(Debug, utoipa::ToSchema)]
-#[allow(dead_code)] // schema only
-pub struct CohortComparisonFields {
-    /// Participants of cohort A (B) with analysed recordings.
-    pub participants_a: u64,
-    pub participants_b: u64,
-    /// Ascending by level.
-    pub levels: Vec<LevelComparisonSchema>,
-}
-
-/// One level of a comparison (`rotometer_core::stats::LevelComparison`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = LevelComparison)]
-#[allow(dead_code)] // schema only
-pub struct LevelComparisonSchema {
-    pub level_deg: u32,
-    pub n_a: u64,
-    pub n_b: u64,
-    #[schema(required = true)]
-    pub median_li_a: Option<f64>,
-    #[schema(required = true)]
-    pub median_li_b: Option<f64>,
-    #[schema(required = true)]
-    pub mean_li_a: Option<f64>,
-    #[schema(required = true)]
-    pub mean_li_b: Option<f64>,
-    /// Mann–Whitney U test of A's LIs against B's; `null` when either cohort has no participant
-    /// with turns at this level.
-    #[schema(required = true)]
-    pub mann_whitney: Option<MannWhitneySchema>,
-}
-
-/// Mann–Whitney U test (`rotometer_core::stats::MannWhitneyResult`).
-#[derive(Debug, utoipa::ToSchema)]
-#[schema(as = MannWhitneyResult)]
-#[allow(dead_code)] // schema only
-pub struct MannWhitneySchema {
-    pub n_x: u64,
-    pub n_y: u64,
-    /// U of cohort A.
-    pub u_x: f64,
-    pub u_y: f64,
-    /// With the normal approximation only.
-    #[schema(required = true)]
-    pub z: Option<f64>,
-    pub p_value: f64,
-    pub method: PValueMethodSchema,
 }
 
 /// Every participant's summary in the study (for the summary export).

@@ -258,7 +258,8 @@ pub async fn fail(ex: impl SqliteExecutor<'_>, id: &str, owner: &str, error: &st
     Ok(r.rows_affected() == 1)
 }
 
-/// A transient failure: back to the queue after `backoff_ms`, or `dead` after the last attempt.
+/// A transient failure: back to the queue after `backoff_ms`, or `dead` after the last attempt
+/// (a dead job keeps the `run_after_ms` of its last run: it announces no next attempt).
 pub async fn retry_or_bury(
     ex: impl SqliteExecutor<'_>,
     id: &str,
@@ -269,7 +270,8 @@ pub async fn retry_or_bury(
     let r = sqlx::query(
         "UPDATE jobs SET state = CASE WHEN attempts >= max_attempts THEN 'dead' ELSE 'queued' END, \
          finished_at = CASE WHEN attempts >= max_attempts THEN ? ELSE NULL END, \
-         error = ?, run_after_ms = ?, lease_owner = NULL, lease_expires_ms = NULL \
+         error = ?, run_after_ms = CASE WHEN attempts >= max_attempts THEN run_after_ms ELSE ? END, \
+         lease_owner = NULL, lease_expires_ms = NULL \
          WHERE id = ? AND lease_owner = ? AND state = 'running'",
     )
     .bind(now_text())

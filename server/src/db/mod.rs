@@ -24,6 +24,8 @@ pub mod tokens;
 pub mod validations;
 
 #[cfg(test)]
+mod job_state_tests;
+#[cfg(test)]
 mod migration_tests;
 
 use anyhow::Context;

@@ -88,8 +88,13 @@ pub fn spawn_workers(state: AppState, n: usize, shutdown: watch::Receiver<bool>)
         .collect()
 }
 
+/// The job lease, ms (`job_lease_s`): claimed with it, renewed by every heartbeat.
+fn lease_ms(state: &AppState) -> i64 {
+    (state.config.job_lease_s * 1000.0) as i64
+}
+
 async fn worker_loop(state: AppState, owner: String, mut shutdown: watch::Receiver<bool>) {
-    let lease_ms = (state.config.job_lease_s * 1000.0) as i64;
+    let lease_ms = lease_ms(&state);
     let poll = Duration::from_secs_f64(state.config.job_poll_s.max(0.01));
     loop {
         if *shutdown.borrow() {
@@ -146,7 +151,7 @@ async fn run_one(state: &AppState, owner: &str, job: Job, shutdown: &mut watch::
     let span = tracing::info_span!("job", job = %job.id, kind = %job.kind, attempt = job.attempts);
     tracing::info!(parent: &span, "job started");
     let progress = Progress::default();
-    let lease_ms = (state.config.job_lease_s * 1000.0) as i64;
+    let lease_ms = lease_ms(state);
     let hb = AbortOnDrop(tokio::spawn(heartbeat_loop(
         state.clone(),
         job.id.clone(),

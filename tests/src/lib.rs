@@ -373,6 +373,29 @@ pub fn count_files(dir: &Path) -> usize {
         .sum()
 }
 
+/// How long a refused or duplicate upload's staging file may take to go.
+pub const STAGING_CLEANUP_TIMEOUT: Duration = Duration::from_secs(20);
+
+/// Asserts that the data directory's staging area `dir/tmp` empties. Why wait: a refused or
+/// duplicate upload's staging file is deleted on the blocking pool *after* the answer
+/// (`storage::StagingFile`; unlinking 290 MB takes 0.16 s on a `discard`-mounted disk, which the
+/// answer should not wait for), so right after a 4xx it may still be there. It must go, though:
+/// one that is still there after [`STAGING_CLEANUP_TIMEOUT`] is a leak.
+pub async fn assert_staging_empties(dir: &Path) {
+    let tmp = dir.join("tmp");
+    let start = Instant::now();
+    while count_files(&tmp) > 0 {
+        assert!(
+            start.elapsed() < STAGING_CLEANUP_TIMEOUT,
+            "a staging file was left behind: {} in {} after {:?}",
+            count_files(&tmp),
+            tmp.display(),
+            STAGING_CLEANUP_TIMEOUT
+        );
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+}
+
 /// Runs `rotometer analyze --json FLAGS FILE` (the offline analysis) and returns its document.
 pub fn offline_analyze(file: &Path, flags: &[&str]) -> serde_json::Value {
     let out = Command::new(binary())

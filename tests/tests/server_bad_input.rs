@@ -7,9 +7,9 @@ use serde_json::json;
 
 const LIMIT: usize = 200_000;
 
-fn no_files_left(dir: &std::path::Path) {
+async fn no_files_left(dir: &std::path::Path) {
     assert_eq!(count_files(&dir.join("blobs")), 0, "a stored file was left behind");
-    assert_eq!(count_files(&dir.join("tmp")), 0, "a staging file was left behind");
+    assert_staging_empties(dir).await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -74,7 +74,7 @@ async fn bad_input_is_refused_cleanly() {
     // Empty body.
     c.put_bytes(&up, Vec::new()).await.problem(400);
     assert_eq!(recordings().await, 0);
-    no_files_left(&server.data_dir);
+    no_files_left(&server.data_dir).await;
 
     // Wrong ids and options.
     let good = canonical_csv(2.0, 50.0, 0.0, 3);
@@ -105,7 +105,7 @@ async fn bad_input_is_refused_cleanly() {
     let chunks: Vec<Result<Vec<u8>, std::io::Error>> = (0..10).map(|_| Ok(vec![b'1'; LIMIT / 5])).collect();
     let body = reqwest::Body::wrap_stream(futures_util::stream::iter(chunks));
     c.send(c.http.put(c.url(&up)).body(body)).await.problem(413);
-    no_files_left(&server.data_dir);
+    no_files_left(&server.data_dir).await;
 
     // Digest mismatch.
     let r = c
@@ -125,7 +125,7 @@ async fn bad_input_is_refused_cleanly() {
     )
     .await
     .problem(400);
-    no_files_left(&server.data_dir);
+    no_files_left(&server.data_dir).await;
     assert_eq!(recordings().await, 0);
 
     // Malformed JSON, unknown fields, blank and duplicate names.
@@ -190,7 +190,7 @@ async fn bad_input_is_refused_cleanly() {
     r.problem(422);
     assert_eq!(r.json["issues"][0]["line"], 8, "{}", r.text);
     assert_eq!(recordings().await, 0);
-    no_files_left(&server.data_dir);
+    no_files_left(&server.data_dir).await;
 
     // Still serving, and a good upload still works — by form, then the same bytes by PUT are
     // the same recording.

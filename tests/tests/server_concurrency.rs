@@ -72,5 +72,5 @@ async fn twenty_concurrent_uploads_store_each_file_once() {
     }
     // Stored files: the 11 recordings plus the distinct heading series, nothing else.
     assert_eq!(count_files(&dir.path().join("blobs")), 11 + heading_keys.len());
-    assert_eq!(count_files(&dir.path().join("tmp")), 0);
+    assert_staging_empties(dir.path()).await;
 }

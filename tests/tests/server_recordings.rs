@@ -57,7 +57,7 @@ async fn deleting_while_the_same_bytes_are_uploaded_elsewhere_loses_nothing() {
         count_files(&dir.path().join("blobs")),
         ROUNDS as usize + heading_keys.len()
     );
-    assert_eq!(count_files(&dir.path().join("tmp")), 0);
+    assert_staging_empties(dir.path()).await;
 }
 
 /// A recording deleted while its analysis job runs: the delete answers 204 at once, and the job,
@@ -118,7 +118,7 @@ async fn deleting_a_recording_while_its_job_runs_leaves_nothing_behind() {
     assert_eq!(recs.json["items"].as_array().unwrap().len(), 1, "{}", recs.text);
     // In the store: the other recording's file and its heading series, nothing of the deleted one.
     assert_eq!(count_files(&dir.path().join("blobs")), 2);
-    assert_eq!(count_files(&dir.path().join("tmp")), 0);
+    assert_staging_empties(dir.path()).await;
     let audit = c.get(&format!("/api/v1/studies/{}/audit", fx.study)).await;
     assert!(
         audit

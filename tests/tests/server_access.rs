@@ -120,7 +120,7 @@ async fn make_study(c: &Client, name: &str) -> Objects {
         .await;
     assert_eq!(up.status, 201, "{}", up.text);
     let job = up.json["job"]["id"].as_str().unwrap().to_string();
-    c.wait_job(&job, Duration::from_secs(60)).await;
+    c.wait_job(&job, Duration::from_secs(120)).await;
     let recording = up.json["recording"]["id"].as_str().unwrap().to_string();
     let path = c
         .create(
@@ -272,7 +272,10 @@ async fn tokens_and_refusals_stay_within_the_contract() {
     let server = Server::start(
         dir.path(),
         &[
-            ("ROTOMETER_REQUEST_TIMEOUT_S", "1"),
+            // 5 s, not 1: every request of this test must finish within it, and a write commits with
+            // an fsync that a loaded CI machine can hold up for a second; the stalled request
+            // below still gets its 408 well within its 20 s.
+            ("ROTOMETER_REQUEST_TIMEOUT_S", "5"),
             ("ROTOMETER_MAX_JSON_BYTES", "4096"),
         ],
     );

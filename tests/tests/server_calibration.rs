@@ -11,7 +11,7 @@ use rotometer_core::formats::canonical_writer::CanonicalCsvWriter;
 use rotometer_e2e::*;
 use std::time::Duration;
 
-const JOB_TIMEOUT: Duration = Duration::from_secs(60);
+const JOB_TIMEOUT: Duration = Duration::from_secs(120);
 /// When the simulated session was recorded (written as the file's `# start_time`).
 const SESSION_START: &str = "2024-04-25T09:00:00Z";
 

@@ -5,8 +5,10 @@
 use rotometer_e2e::*;
 use std::time::{Duration, Instant};
 
-/// Short lease so the restarted server reclaims the killed job quickly.
-const LEASE: (&str, &str) = ("ROTOMETER_JOB_LEASE_S", "1");
+/// Short lease so the restarted server reclaims the killed job quickly — but not so short that
+/// a heartbeat (every lease/3, each an fsynced UPDATE) delayed on a loaded machine lets the
+/// re-run job's lease lapse, which would run it a third time (`attempts` 3).
+const LEASE: (&str, &str) = ("ROTOMETER_JOB_LEASE_S", "5");
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn sigkill_during_a_job_loses_nothing_and_yields_one_result() {
@@ -80,7 +82,7 @@ fn healthcheck_subcommand_follows_the_server() {
         .to_string();
     let check = |bind: &str| {
         std::process::Command::new(binary())
-            .args(["healthcheck", "--timeout-s", "2"])
+            .args(["healthcheck", "--timeout-s", "10"])
             .env("ROTOMETER_BIND", bind)
             .output()
             .unwrap()

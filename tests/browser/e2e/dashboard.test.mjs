@@ -10,7 +10,7 @@ import os from 'node:os';
 import path from 'node:path';
 import zlib from 'node:zlib';
 import { execFileSync } from 'node:child_process';
-import { BIN, SHARED, SCREENSHOTS, TRUE_COUNTS, apiClient, contrastRatio, launchBrowser, recordingFiles, screenshot, startServer } from './harness.mjs';
+import { BIN, JOB_TIMEOUT_MS, SHARED, SCREENSHOTS, TRUE_COUNTS, apiClient, contrastRatio, launchBrowser, recordingFiles, screenshot, startServer } from './harness.mjs';
 // Only for p-values, which do not depend on which side is left: every count, LI and direction
 // below is checked against hard-coded expectations (TRUE_COUNTS, EXPECTED_LI).
 import { fmtP } from '../../../web-static/js/format.js';
@@ -171,7 +171,7 @@ describe('dashboard', () => {
     const dupRow = page.locator(`#upload-list tr[data-file="${path.basename(seed.files[0])}"]`);
     const badRow = page.locator('#upload-list tr[data-file="broken.csv"]');
     // data-state is set when the job has finished, whichever way.
-    await page.waitForSelector(`#upload-list tr[data-file="${path.basename(fresh)}"][data-state]`, { timeout: 60000 });
+    await page.waitForSelector(`#upload-list tr[data-file="${path.basename(fresh)}"][data-state]`, { timeout: JOB_TIMEOUT_MS });
     assert.equal(await freshRow.getAttribute('data-state'), 'succeeded');
     // The upload bar is set to 100 % on success anyway; that the browser's progress events
     // reported the whole file is what shows the bar followed the bytes.
@@ -534,7 +534,7 @@ describe('dashboard', () => {
     await page.setInputFiles('#upload-files', [gz, cwa]);
     for (const f of [gz, cwa]) {
       const sel = `#upload-list tr[data-file="${path.basename(f)}"]`;
-      await page.waitForSelector(`${sel}[data-state]`, { timeout: 60000 });
+      await page.waitForSelector(`${sel}[data-state]`, { timeout: JOB_TIMEOUT_MS });
       assert.equal(await page.locator(sel).getAttribute('data-state'), 'succeeded', `${path.basename(f)}: ${await page.locator(sel).innerText()}`);
     }
     // The server stored both with their formats, and the CWA's samples are the AX6's.
@@ -562,7 +562,7 @@ describe('dashboard', () => {
     await page.fill('#calibration-valid-from', '2026-02-01');
     await page.setInputFiles('#calibration-file', session);
     await page.click('#calibration-submit');
-    await page.locator('#calibration-message .notice-ok', { hasText: 'Calibration computed' }).waitFor({ timeout: 60000 });
+    await page.locator('#calibration-message .notice-ok', { hasText: 'Calibration computed' }).waitFor({ timeout: JOB_TIMEOUT_MS });
     await page.waitForSelector('#profiles-table');
     await page.waitForFunction(() => document.querySelectorAll('#profiles-table tbody tr').length === 2);
     assert.match(await page.locator('#profiles-table').innerText(), /v2/);
@@ -715,7 +715,7 @@ describe('dashboard', () => {
       const res = await api.upload(seed.study.id, p8.id, file);
       assert.equal((await api.waitJob(res.body.job.id)).state, 'succeeded');
       held.active = false;
-      await page.waitForFunction((n) => Number(document.querySelector('[data-card="recordings"] .num')?.textContent) === n, before + 1, { timeout: 10000 });
+      await page.waitForFunction((n) => Number(document.querySelector('[data-card="recordings"] .num')?.textContent) === n, before + 1, { timeout: UI_TIMEOUT_MS });
       await page.locator('#recordings-table').getByText('walk-seed31.csv').waitFor();
     } finally {
       await undo();

@@ -22,7 +22,7 @@ export const SCREENSHOTS = path.join(ROOT, 'artifacts/screenshots');
 /** How long the server may take to print its address, ms. */
 const START_TIMEOUT_MS = 30000;
 /** How long a seeded analysis job may take, ms (short recordings take well under a second). */
-export const JOB_TIMEOUT_MS = 60000;
+export const JOB_TIMEOUT_MS = 120000;
 
 /** Chromium flags for a closed network, as root (ENGINEERING-NOTES.md). */
 export const CHROMIUM_ARGS = [

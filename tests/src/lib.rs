@@ -252,6 +252,30 @@ impl Client {
         r.json
     }
 
+    /// Polls a job until it is `running` (every 5 ms: the tests that need this interrupt it).
+    /// Fails when it already `succeeded`, with `too_fast` (the input was too short to catch it
+    /// running), or when it has not started within `timeout`.
+    pub async fn wait_running(&self, job_id: &str, timeout: Duration, too_fast: &str) {
+        let start = Instant::now();
+        loop {
+            let j = self.get(&format!("/api/v1/jobs/{job_id}")).await;
+            let state = j.json["state"].as_str().unwrap().to_string();
+            assert_ne!(state, "succeeded", "{too_fast}");
+            if state == "running" {
+                return;
+            }
+            assert!(start.elapsed() < timeout, "job never started: {}", j.text);
+            tokio::time::sleep(Duration::from_millis(5)).await;
+        }
+    }
+
+    /// The audit log of `study` (`GET /studies/{study}/audit`, first page), oldest first.
+    pub async fn audit(&self, study: &str) -> Vec<serde_json::Value> {
+        let r = self.get(&format!("/api/v1/studies/{study}/audit")).await;
+        assert_eq!(r.status, 200, "{}", r.text);
+        r.json.as_array().expect("audit entries").clone()
+    }
+
     /// Polls a job until it leaves queued/running; returns its final view.
     pub async fn wait_job(&self, job_id: &str, timeout: Duration) -> serde_json::Value {
         let start = Instant::now();

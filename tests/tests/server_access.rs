@@ -326,15 +326,12 @@ async fn tokens_and_refusals_stay_within_the_contract() {
     assert_eq!(root.delete(&format!("/api/v1/tokens/{both_id}")).await.status, 204);
     assert_eq!(root.delete(&format!("/api/v1/tokens/{both_id}")).await.status, 204);
     for study in [&a.study, &b.study] {
-        let audit = root.get(&format!("/api/v1/studies/{study}/audit")).await;
+        let audit = root.audit(study).await;
         let revokes = audit
-            .json
-            .as_array()
-            .unwrap()
             .iter()
             .filter(|e| e["action"] == "token.revoke" && e["target"] == both_id)
             .count();
-        assert_eq!(revokes, 1, "study {study}: {}", audit.text);
+        assert_eq!(revokes, 1, "study {study}: {audit:?}");
     }
 
     // 401s name the scheme; the scheme's case does not matter.

@@ -315,15 +315,6 @@ async fn a_device_in_use_cannot_be_deleted() {
     assert_eq!(c.delete(&spare).await.status, 204);
     c.get(&spare).await.problem(404);
     c.delete(&spare).await.problem(404);
-    let audit = c.get(&format!("/api/v1/studies/{}/audit", fx.study)).await;
-    assert!(
-        audit
-            .json
-            .as_array()
-            .unwrap()
-            .iter()
-            .any(|e| e["action"] == "device.delete"),
-        "{}",
-        audit.text
-    );
+    let audit = c.audit(&fx.study).await;
+    assert!(audit.iter().any(|e| e["action"] == "device.delete"), "{audit:?}");
 }

@@ -3,7 +3,7 @@
 //! uploaded recording and its file are still there.
 
 use rotometer_e2e::*;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// Short lease so the restarted server reclaims the killed job quickly — but not so short that
 /// a heartbeat (every lease/3, each an fsynced UPDATE) delayed on a loaded machine lets the
@@ -25,20 +25,12 @@ async fn sigkill_during_a_job_loses_nothing_and_yields_one_result() {
     let job = up.json["job"]["id"].as_str().unwrap().to_string();
 
     // Wait until the job runs, then kill the process outright.
-    let start = Instant::now();
-    loop {
-        let j = c.get(&format!("/api/v1/jobs/{job}")).await;
-        let state = j.json["state"].as_str().unwrap().to_string();
-        assert_ne!(
-            state, "succeeded",
-            "the job finished before it could be interrupted; make the input longer"
-        );
-        if state == "running" {
-            break;
-        }
-        assert!(start.elapsed() < Duration::from_secs(60), "job never started");
-        tokio::time::sleep(Duration::from_millis(5)).await;
-    }
+    c.wait_running(
+        &job,
+        Duration::from_secs(60),
+        "the job finished before it could be interrupted; make the input longer",
+    )
+    .await;
     server.kill();
 
     let server = Server::start(dir.path(), &[LEASE]);

@@ -223,14 +223,8 @@ async fn full_flow_matches_offline_analysis() {
     assert_eq!(dated.json["items"].as_array().unwrap().len(), 1);
 
     // The audit log recorded the uploads with request ids.
-    let audit = c.get(&format!("/api/v1/studies/{}/audit", fx.study)).await;
-    let uploads: Vec<_> = audit
-        .json
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|e| e["action"] == "recording.upload")
-        .collect();
+    let audit = c.audit(&fx.study).await;
+    let uploads: Vec<_> = audit.iter().filter(|e| e["action"] == "recording.upload").collect();
     assert_eq!(uploads.len(), 2);
     assert!(
         uploads
@@ -247,12 +241,9 @@ async fn full_flow_matches_offline_analysis() {
         blobs_before - 2,
         "recording file and heading file removed"
     );
-    let audit = c.get(&format!("/api/v1/studies/{}/audit", fx.study)).await;
     assert!(
-        audit
-            .json
-            .as_array()
-            .unwrap()
+        c.audit(&fx.study)
+            .await
             .iter()
             .any(|e| e["action"] == "recording.delete" && e["target"] == rec2.as_str())
     );

@@ -82,20 +82,12 @@ async fn deleting_a_recording_while_its_job_runs_leaves_nothing_behind() {
     assert_eq!(up.status, 201, "{}", up.text);
     let rec = up.json["recording"]["id"].as_str().unwrap().to_string();
     let job = up.json["job"]["id"].as_str().unwrap().to_string();
-    let start = std::time::Instant::now();
-    loop {
-        let j = c.get(&format!("/api/v1/jobs/{job}")).await;
-        let state = j.json["state"].as_str().unwrap().to_string();
-        assert_ne!(
-            state, "succeeded",
-            "the job finished before the delete; make the input longer"
-        );
-        if state == "running" {
-            break;
-        }
-        assert!(start.elapsed() < JOB_TIMEOUT, "job never started: {}", j.text);
-        tokio::time::sleep(Duration::from_millis(5)).await;
-    }
+    c.wait_running(
+        &job,
+        JOB_TIMEOUT,
+        "the job finished before the delete; make the input longer",
+    )
+    .await;
     let del = c.delete(&format!("/api/v1/recordings/{rec}")).await;
     assert_eq!(del.status, 204, "{}", del.text);
     assert_eq!(
@@ -119,16 +111,12 @@ async fn deleting_a_recording_while_its_job_runs_leaves_nothing_behind() {
     // In the store: the other recording's file and its heading series, nothing of the deleted one.
     assert_eq!(count_files(&dir.path().join("blobs")), 2);
     assert_staging_empties(dir.path()).await;
-    let audit = c.get(&format!("/api/v1/studies/{}/audit", fx.study)).await;
+    let audit = c.audit(&fx.study).await;
     assert!(
         audit
-            .json
-            .as_array()
-            .unwrap()
             .iter()
             .any(|e| e["action"] == "recording.delete" && e["target"] == rec.as_str()),
-        "the delete is audited: {}",
-        audit.text
+        "the delete is audited: {audit:?}"
     );
 }
 

@@ -481,13 +481,8 @@ async fn stored_validation_equals_offline_validate_and_bad_input_is_refused() {
     }
 
     // Audit entries for the writes.
-    let audit = c.get(&format!("/api/v1/studies/{}/audit", fx.study)).await;
-    let actions: Vec<&str> = audit.json["items"]
-        .as_array()
-        .unwrap_or_else(|| audit.json.as_array().expect("audit entries"))
-        .iter()
-        .filter_map(|e| e["action"].as_str())
-        .collect();
+    let audit = c.audit(&fx.study).await;
+    let actions: Vec<&str> = audit.iter().filter_map(|e| e["action"].as_str()).collect();
     assert!(actions.contains(&"reference_path.create"), "{actions:?}");
     assert!(actions.contains(&"validation.create"), "{actions:?}");
 }

@@ -41,6 +41,13 @@ async fn claim(pool: &Pool, owner: &str, lease_ms: i64) -> Option<jobs::Job> {
     job
 }
 
+/// `owner` claims the next job with a 1 ms lease and stops beating (its process died): once
+/// this returns, the lease has expired.
+async fn claimed_by_a_worker_that_dies(pool: &Pool, owner: &str) {
+    assert!(claim(pool, owner, 1).await.is_some());
+    tokio::time::sleep(std::time::Duration::from_millis(20)).await;
+}
+
 async fn get(pool: &Pool, id: &str) -> jobs::Job {
     jobs::get(pool, id).await.unwrap().unwrap()
 }
@@ -118,9 +125,8 @@ async fn an_expired_lease_goes_to_another_worker_and_only_its_result_counts() {
     let pool = database(dir.path()).await;
     let id = queued_job(&pool, 3).await;
 
-    assert!(claim(&pool, "w1", 1).await.is_some());
-    tokio::time::sleep(std::time::Duration::from_millis(20)).await;
-    // w1 stopped beating (its process died): the job is due again, for w2.
+    claimed_by_a_worker_that_dies(&pool, "w1").await;
+    // The job is due again, for w2.
     let taken = claim(&pool, "w2", 60_000)
         .await
         .expect("an expired lease is taken over");
@@ -152,8 +158,7 @@ async fn a_lease_that_expires_after_the_last_attempt_buries_the_job() {
     let dir = tempfile::tempdir().unwrap();
     let pool = database(dir.path()).await;
     let id = queued_job(&pool, 1).await;
-    assert!(claim(&pool, "w1", 1).await.is_some());
-    tokio::time::sleep(std::time::Duration::from_millis(20)).await;
+    claimed_by_a_worker_that_dies(&pool, "w1").await;
     assert!(claim(&pool, "w2", 60_000).await.is_none(), "no attempt left");
     let dead = get(&pool, &id).await;
     assert_eq!((dead.state.as_str(), dead.attempts), ("dead", 1));

@@ -74,6 +74,16 @@ impl AppState {
             .await?
             .into_iter()
             .collect();
+        // A database restored from a backup refers to objects an earlier start set aside.
+        match self.store.restore_referenced(&referenced).await {
+            Ok(keys) if !keys.is_empty() => tracing::warn!(
+                restored = keys.len(),
+                "stored files set aside as unreferenced are referenced again: moved back from {}/",
+                crate::storage::UNREFERENCED_DIR
+            ),
+            Ok(_) => {}
+            Err(e) => tracing::error!(error = %e, "moving referenced files back from the unreferenced directory failed"),
+        }
         let mut moved = 0usize;
         for key in self.store.list_keys().await? {
             if !referenced.contains(&key) {

@@ -67,6 +67,11 @@ pub struct ServerConfig {
     /// On shutdown, how long running jobs may take to finish before they go back to the queue, s.
     #[arg(long, env = "ROTOMETER_SHUTDOWN_GRACE_S", default_value_t = 20.0)]
     pub shutdown_grace_s: f64,
+    /// Free space the data directory keeps in reserve, bytes (default 64 MiB): an upload that
+    /// would leave less is refused with 507 before or while it streams, so the database still
+    /// has room for its own small writes; `/healthz` fails below it.
+    #[arg(long, env = "ROTOMETER_MIN_FREE_BYTES", default_value_t = DEFAULT_MIN_FREE_BYTES)]
+    pub min_free_bytes: u64,
     /// Directory of the dashboard's static files, served at `/` (missing = no dashboard).
     #[arg(long, env = "ROTOMETER_WEB_DIR", default_value = "web-static")]
     pub web_dir: PathBuf,
@@ -74,6 +79,9 @@ pub struct ServerConfig {
     #[arg(long, env = "ROTOMETER_LOG_FORMAT", default_value = "text")]
     pub log_format: String,
 }
+
+/// Default of `--min-free-bytes`.
+pub const DEFAULT_MIN_FREE_BYTES: u64 = 64 * 1024 * 1024;
 
 /// Most analysis workers accepted: CPU work is bounded by the cores anyway, and every idle
 /// worker polls the database.

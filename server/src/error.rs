@@ -36,6 +36,16 @@ pub enum ApiError {
         detail: String,
         issues: Vec<rotometer_core::Issue>,
     },
+    /// A field of a request body holds a value it cannot mean (a participant code with a
+    /// zero-width space, a date that is no date); `issues` names the field.
+    #[error("{detail}")]
+    InvalidValue {
+        detail: String,
+        issues: Vec<rotometer_core::Issue>,
+    },
+    /// The disk of the database or of the file store is full: nothing was stored.
+    #[error("{0}")]
+    InsufficientStorage(String),
     /// The body exceeds the configured limit.
     #[error("{0}")]
     PayloadTooLarge(String),
@@ -60,6 +70,20 @@ impl ApiError {
     pub fn bad_request(msg: impl Into<String>) -> Self {
         ApiError::BadRequest(msg.into())
     }
+    /// 422 for one field: the detail is `field: reason`, the one issue names the field.
+    pub fn invalid_value(field: &str, reason: String) -> Self {
+        ApiError::InvalidValue {
+            detail: format!("{field}: {reason}"),
+            issues: vec![rotometer_core::Issue {
+                at: rotometer_core::error::Location {
+                    file: "request".into(),
+                    field: Some(field.to_string()),
+                    ..Default::default()
+                },
+                reason,
+            }],
+        }
+    }
 
     fn status_and_type(&self) -> (StatusCode, &'static str, &'static str) {
         match self {
@@ -77,6 +101,12 @@ impl ApiError {
                 StatusCode::UNPROCESSABLE_ENTITY,
                 "invalid-recording",
                 "Input not usable",
+            ),
+            ApiError::InvalidValue { .. } => (StatusCode::UNPROCESSABLE_ENTITY, "invalid-value", "Invalid value"),
+            ApiError::InsufficientStorage(_) => (
+                StatusCode::INSUFFICIENT_STORAGE,
+                "insufficient-storage",
+                "Insufficient storage",
             ),
             ApiError::PayloadTooLarge(_) => (StatusCode::PAYLOAD_TOO_LARGE, "payload-too-large", "Payload too large"),
             ApiError::Timeout(_) => (StatusCode::REQUEST_TIMEOUT, "request-timeout", "Request timeout"),
@@ -106,16 +136,28 @@ pub const PROBLEM_JSON: &str = "application/problem+json";
 
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        let (status, kind, title) = self.status_and_type();
-        let detail = match &self {
+        // A full disk surfaces wherever a write happens, usually wrapped as an internal error:
+        // it is the operator's to fix, and the client's to know that nothing was stored.
+        let this = match self {
+            ApiError::Internal(e) => match storage_full(&e) {
+                Some(what) => {
+                    tracing::error!(error = %format!("{e:#}"), "disk full");
+                    ApiError::InsufficientStorage(what)
+                }
+                None => ApiError::Internal(e),
+            },
+            other => other,
+        };
+        let (status, kind, title) = this.status_and_type();
+        let detail = match &this {
             ApiError::Internal(e) => {
                 tracing::error!(error = %format!("{e:#}"), "internal error");
                 "an internal error occurred; see the server log".to_string()
             }
             other => other.to_string(),
         };
-        let issues = match self {
-            ApiError::Unprocessable { issues, .. } => issues,
+        let issues = match this {
+            ApiError::Unprocessable { issues, .. } | ApiError::InvalidValue { issues, .. } => issues,
             _ => Vec::new(),
         };
         let body = Problem {
@@ -135,6 +177,41 @@ impl IntoResponse for ApiError {
         }
         resp
     }
+}
+
+/// Whether an error chain is a full disk, and whose: the database's (SQLite's `SQLITE_FULL`)
+/// or the file store's (`ENOSPC` / `EDQUOT` from a write of the data directory).
+pub fn storage_full(e: &anyhow::Error) -> Option<String> {
+    for cause in e.chain() {
+        if let Some(sqlx::Error::Database(d)) = cause.downcast_ref::<sqlx::Error>()
+            && is_sqlite_full(d.code().as_deref())
+        {
+            return Some(
+                "the database's disk is full: nothing was stored; free space in the data directory (delete recordings or old exports) and retry".into(),
+            );
+        }
+        if let Some(io) = cause.downcast_ref::<std::io::Error>()
+            && is_disk_full(io)
+        {
+            return Some(
+                "the file store's disk is full (no space left in the data directory): nothing was stored; free space and retry".into(),
+            );
+        }
+    }
+    None
+}
+
+/// SQLite's primary result code 13, `SQLITE_FULL` (sqlx reports the extended code as text).
+fn is_sqlite_full(code: Option<&str>) -> bool {
+    code.and_then(|c| c.parse::<i32>().ok()).is_some_and(|c| c & 0xff == 13)
+}
+
+/// `ENOSPC` or `EDQUOT`.
+pub fn is_disk_full(e: &std::io::Error) -> bool {
+    matches!(
+        e.kind(),
+        std::io::ErrorKind::StorageFull | std::io::ErrorKind::QuotaExceeded
+    )
 }
 
 impl From<sqlx::Error> for ApiError {

@@ -18,6 +18,7 @@ pub mod error;
 pub mod extract;
 pub mod handlers;
 pub mod jobs;
+pub mod names;
 pub mod object_refs;
 pub mod openapi;
 pub mod storage;

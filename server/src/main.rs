@@ -33,6 +33,8 @@ enum Command {
     Serve(cli::serve::Args),
     /// Manage API tokens.
     Token(cli::token::Args),
+    /// Copy the database, consistent while the server runs, into a new file.
+    Backup(cli::backup::Args),
     /// Exit 0 when a running server answers `GET /healthz` (a container health check).
     Healthcheck(cli::healthcheck::Args),
     /// Measure throughput and memory of the pipeline on a generated 24-hour recording.
@@ -50,6 +52,7 @@ fn main() -> std::process::ExitCode {
         Command::Validate(a) => cli::validate::run(a),
         Command::Serve(a) => cli::serve::run(a),
         Command::Token(a) => cli::token::run(a),
+        Command::Backup(a) => cli::backup::run(a),
         Command::Healthcheck(a) => cli::healthcheck::run(a),
         Command::Bench(a) => cli::bench::run(a),
     };

@@ -268,6 +268,13 @@ pub trait BlobStore: Send + Sync + std::fmt::Debug {
     /// its URL, a restored backup) must not cost the uploads it does not know.
     /// `None` when the object is not there (any more).
     async fn set_aside(&self, key: &str) -> io::Result<Option<String>>;
+    /// Bytes still free for the store's files (`None` where the store cannot tell): uploads are
+    /// refused with 507 before they would eat the reserve the database needs, and `/healthz`
+    /// reports it.
+    fn free_bytes(&self) -> io::Result<Option<u64>>;
+    /// Objects set aside earlier that a row refers to again (a database restored from a backup
+    /// knows them) go back into the store; returns the keys restored. Runs at start-up.
+    async fn restore_referenced(&self, referenced: &std::collections::HashSet<String>) -> io::Result<Vec<String>>;
 }
 
 /// The local-disk store.
@@ -348,6 +355,12 @@ impl LocalStore {
         }
         Ok(self.root.join(&key[0..2]).join(&key[2..4]).join(key))
     }
+
+    /// Where [`BlobStore::set_aside`] puts object `key`.
+    fn aside_path_of(&self, key: &str) -> io::Result<PathBuf> {
+        self.path_of(key)?;
+        Ok(self.unreferenced.join(&key[0..2]).join(&key[2..4]).join(key))
+    }
 }
 
 /// Syncs each of `dirs`, which makes the entries just added to or removed from them durable: a
@@ -360,7 +373,10 @@ fn sync_dirs<'a>(dirs: impl IntoIterator<Item = &'a Path>) -> io::Result<()> {
 }
 
 /// Moves a synced staging file into place, read-only; keeps an existing identical object.
-fn place(src: &Path, dst: &Path) -> io::Result<bool> {
+/// A copy of the same bytes set aside in `unreferenced/` (an upload killed between storing its
+/// file and registering it) is removed once the new one is in place: the same key is the same
+/// bytes, and a re-upload must not leave two copies.
+fn place(src: &Path, dst: &Path, set_aside: &Path) -> io::Result<bool> {
     if dst.exists() {
         return Ok(false);
     }
@@ -372,6 +388,13 @@ fn place(src: &Path, dst: &Path) -> io::Result<bool> {
     std::fs::set_permissions(dst, perms)?;
     // The rename, and the two fan-out directories it may have created (`blobs/ab/cd/<key>`).
     sync_dirs(dir.ancestors().take(3))?;
+    if set_aside.exists() {
+        std::fs::remove_file(set_aside)?;
+        if let Some(d) = set_aside.parent() {
+            sync_dirs([d])?;
+        }
+        tracing::info!(object = %dst.display(), "the same bytes had been set aside unreferenced: that copy is removed");
+    }
     Ok(true)
 }
 
@@ -383,9 +406,10 @@ impl BlobStore for LocalStore {
 
     async fn commit(&self, staged: Staged) -> io::Result<Committed> {
         let dst = self.path_of(&staged.sha256)?;
+        let aside = self.aside_path_of(&staged.sha256)?;
         let key = staged.sha256.clone();
         let created = tokio::task::spawn_blocking(move || {
-            let created = place(&staged.file, &dst)?;
+            let created = place(&staged.file, &dst, &aside)?;
             if created {
                 // The file was moved: forget the temp path without deleting.
                 staged.file.keep();
@@ -438,34 +462,45 @@ impl BlobStore for LocalStore {
 
     async fn list_keys(&self) -> io::Result<Vec<String>> {
         let root = self.root.clone();
+        tokio::task::spawn_blocking(move || keys_under(&root))
+            .await
+            .map_err(io::Error::other)?
+    }
+
+    fn free_bytes(&self) -> io::Result<Option<u64>> {
+        let st = rustix::fs::statvfs(&self.root).map_err(io::Error::from)?;
+        Ok(Some(st.f_bavail.saturating_mul(st.f_frsize)))
+    }
+
+    async fn restore_referenced(&self, referenced: &std::collections::HashSet<String>) -> io::Result<Vec<String>> {
+        let aside = self.unreferenced.clone();
+        let root = self.root.clone();
+        let referenced = referenced.clone();
         tokio::task::spawn_blocking(move || {
-            let mut keys = Vec::new();
-            for a in std::fs::read_dir(&root)? {
-                let a = a?;
-                if !a.file_type()?.is_dir() {
+            let mut restored = Vec::new();
+            if !aside.is_dir() {
+                return Ok(restored);
+            }
+            for key in keys_under(&aside)? {
+                if !referenced.contains(&key) {
                     continue;
                 }
-                for b in std::fs::read_dir(a.path())? {
-                    let b = b?;
-                    if !b.file_type()?.is_dir() {
-                        continue;
-                    }
-                    let fan_out = format!(
-                        "{}{}",
-                        a.file_name().to_string_lossy(),
-                        b.file_name().to_string_lossy()
-                    );
-                    for f in std::fs::read_dir(b.path())? {
-                        let f = f?;
-                        match f.file_name().to_str() {
-                            // In its own fan-out directory only: a key elsewhere is no object.
-                            Some(name) if is_key(name) && name[0..4] == fan_out => keys.push(name.to_string()),
-                            _ => tracing::warn!(path = %f.path().display(), "not a stored object (no SHA-256 key, or not in its fan-out directory): left alone"),
-                        }
-                    }
+                let src = aside.join(&key[0..2]).join(&key[2..4]).join(&key);
+                let dst = root.join(&key[0..2]).join(&key[2..4]).join(&key);
+                if dst.exists() {
+                    std::fs::remove_file(&src)?;
+                } else {
+                    let dir = dst.parent().expect("object paths have a parent");
+                    std::fs::create_dir_all(dir)?;
+                    std::fs::rename(&src, &dst)?;
+                    sync_dirs(dir.ancestors().take(3))?;
                 }
+                if let Some(d) = src.parent() {
+                    sync_dirs([d])?;
+                }
+                restored.push(key);
             }
-            Ok(keys)
+            Ok(restored)
         })
         .await
         .map_err(io::Error::other)?
@@ -473,7 +508,7 @@ impl BlobStore for LocalStore {
 
     async fn set_aside(&self, key: &str) -> io::Result<Option<String>> {
         let src = self.path_of(key)?;
-        let dst = self.unreferenced.join(&key[0..2]).join(&key[2..4]).join(key);
+        let dst = self.aside_path_of(key)?;
         tokio::task::spawn_blocking(move || {
             let named = |e: io::Error| io::Error::new(e.kind(), format!("setting {} aside: {e}", src.display()));
             if !src.exists() {
@@ -503,6 +538,34 @@ impl BlobStore for LocalStore {
         .await
         .map_err(io::Error::other)?
     }
+}
+
+/// The object keys stored under `root` in its fan-out layout (`ab/cd/abcd…`). Names that are
+/// no key, or a key outside its own fan-out directory, are skipped with a warning.
+fn keys_under(root: &Path) -> io::Result<Vec<String>> {
+    let mut keys = Vec::new();
+    for a in std::fs::read_dir(root)? {
+        let a = a?;
+        if !a.file_type()?.is_dir() {
+            continue;
+        }
+        for b in std::fs::read_dir(a.path())? {
+            let b = b?;
+            if !b.file_type()?.is_dir() {
+                continue;
+            }
+            let fan_out = format!("{}{}", a.file_name().to_string_lossy(), b.file_name().to_string_lossy());
+            for f in std::fs::read_dir(b.path())? {
+                let f = f?;
+                match f.file_name().to_str() {
+                    // In its own fan-out directory only: a key elsewhere is no object.
+                    Some(name) if is_key(name) && name[0..4] == fan_out => keys.push(name.to_string()),
+                    _ => tracing::warn!(path = %f.path().display(), "not a stored object (no SHA-256 key, or not in its fan-out directory): left alone"),
+                }
+            }
+        }
+    }
+    Ok(keys)
 }
 
 /// `ENOLCK` (Linux): the file system does not support locks. The standard library has no

@@ -25,17 +25,42 @@ pub const IDLE_TIMEOUT: Duration = Duration::from_secs(60);
 /// bodies are cut off at once.
 pub const DRAIN_CAP_BYTES: u64 = 16 * 1024 * 1024;
 
-/// Refuses early when `Content-Length` exceeds the limit by more than the drain cap.
-pub fn check_declared_length(headers: &HeaderMap, limit: u64) -> ApiResult<()> {
-    if let Some(len) = headers
+/// The body's `Content-Length`, when the client declared one.
+fn declared_length(headers: &HeaderMap) -> Option<u64> {
+    headers
         .get(axum::http::header::CONTENT_LENGTH)
         .and_then(|v| v.to_str().ok())
         .and_then(|v| v.parse::<u64>().ok())
+}
+
+/// Refuses early when `Content-Length` exceeds the limit by more than the drain cap.
+pub fn check_declared_length(headers: &HeaderMap, limit: u64) -> ApiResult<()> {
+    if let Some(len) = declared_length(headers)
         && len > limit.saturating_add(DRAIN_CAP_BYTES)
     {
         return Err(too_large(limit));
     }
     Ok(())
+}
+
+/// How often a streaming upload re-checks the free space, bytes.
+pub const FREE_SPACE_CHECK_BYTES: u64 = 8 * 1024 * 1024;
+
+/// Refuses with 507 when `incoming` more bytes would leave the data directory less than its
+/// reserve (`ROTOMETER_MIN_FREE_BYTES`): the database must keep room for its own writes, or
+/// every small request fails next. A store that cannot tell its free space is not refused.
+pub fn check_free_space(state: &AppState, incoming: u64) -> ApiResult<()> {
+    let reserve = state.config.min_free_bytes;
+    match state.store.free_bytes() {
+        Ok(Some(free)) if free < reserve.saturating_add(incoming) => Err(ApiError::InsufficientStorage(format!(
+            "the data directory's disk is full: {free} bytes free, this upload needs {incoming} more and {reserve} stay in reserve (ROTOMETER_MIN_FREE_BYTES); nothing was stored"
+        ))),
+        Ok(_) => Ok(()),
+        Err(e) => {
+            tracing::warn!(error = %e, "the data directory's free space cannot be read");
+            Ok(())
+        }
+    }
 }
 
 fn too_large(limit: u64) -> ApiError {
@@ -244,7 +269,9 @@ where
     E: std::fmt::Display,
 {
     let limit = state.config.max_upload_bytes;
+    check_free_space(state, 0)?;
     let mut w = StagingWriter::new(state.store.staging_dir()).await?;
+    let mut checked_at = 0u64;
     loop {
         let next = tokio::time::timeout(IDLE_TIMEOUT, stream.next()).await.map_err(|_| {
             ApiError::bad_request(format!(
@@ -267,7 +294,19 @@ where
                     drain(&mut stream, w.size() + chunk.len() as u64, limit).await;
                     return Err(too_large(limit));
                 }
-                w.write(chunk.clone()).await?;
+                if w.size() - checked_at >= FREE_SPACE_CHECK_BYTES {
+                    checked_at = w.size();
+                    if let Err(full) = check_free_space(state, 0) {
+                        drain(&mut stream, w.size(), w.size()).await;
+                        return Err(full);
+                    }
+                }
+                if let Err(e) = w.write(chunk.clone()).await {
+                    if crate::error::is_disk_full(&e) {
+                        drain(&mut stream, w.size(), w.size()).await;
+                    }
+                    return Err(e.into());
+                }
                 tee.send(chunk).await;
             }
         }
@@ -310,6 +349,9 @@ pub async fn stage_body(state: &AppState, headers: &HeaderMap, body: Body) -> Ap
 /// [`stage_body`] that sends the bytes to `tee` (whose reader hashes and checks them).
 pub async fn stage_body_tee(state: &AppState, headers: &HeaderMap, body: Body, tee: Tee) -> ApiResult<Staged> {
     check_declared_length(headers, state.config.max_upload_bytes)?;
+    if let Some(len) = declared_length(headers) {
+        check_free_space(state, len)?;
+    }
     let digest = client_digest(headers)?;
     stage_stream_tee(state, body.into_data_stream(), digest.as_deref(), tee).await
 }

@@ -90,6 +90,13 @@ impl Server {
         for (k, v) in env {
             cmd.env(k, v);
         }
+        Self::spawn(cmd, data_dir)
+    }
+
+    /// Starts a prepared command that ends up running `rotometer serve` (a wrapper that sets up
+    /// its file system first, say) and waits until it prints the address it listens on.
+    pub fn spawn(mut cmd: Command, data_dir: &Path) -> Server {
+        cmd.stdout(Stdio::piped());
         let mut child = cmd.spawn().expect("starting rotometer serve");
         let stdout = child.stdout.take().unwrap();
         let (tx, rx) = std::sync::mpsc::channel();
@@ -109,6 +116,11 @@ impl Server {
             base,
             data_dir: data_dir.to_path_buf(),
         }
+    }
+
+    /// The server's process id (or its wrapper's, which `exec`s it).
+    pub fn pid(&self) -> u32 {
+        self.child.id()
     }
 
     /// SIGKILL: no shutdown handler runs.
@@ -384,6 +396,24 @@ pub fn canonical_csv(seconds: f64, rate_hz: f64, yaw_dps: f64, seed: u32) -> Vec
 pub fn sha256_hex(bytes: &[u8]) -> String {
     use sha2::Digest;
     hex::encode(sha2::Sha256::digest(bytes))
+}
+
+/// Runs a Python 3 snippet with `args` (`sys.argv[1:]`): the outside SQLite client of the
+/// durability tests (Python's `sqlite3` is an SQLite of its own, in another process, like the
+/// `sqlite3` shell an operator would use). Returns its standard output; fails on a non-zero exit.
+pub fn python(code: &str, args: &[&str]) -> String {
+    let out = Command::new("python3")
+        .arg("-c")
+        .arg(code)
+        .args(args)
+        .output()
+        .expect("running python3");
+    assert!(
+        out.status.success(),
+        "python3 failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
 }
 
 /// Number of files under `dir` (recursively).

@@ -1,6 +1,7 @@
 //! One file per subcommand: its arguments (`Args`) and `run`.
 
 pub mod analyze;
+pub mod backup;
 pub mod bench;
 pub mod calibrate;
 pub mod convert;

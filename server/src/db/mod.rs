@@ -155,31 +155,84 @@ pub struct Page {
     pub offset: i64,
 }
 
-/// Does the database answer, and is its file still a database? A query alone can be answered
-/// from a connection's page cache: it did while the database file had been emptied and every
-/// other query failed. So the file's header is read from disk too.
-pub async fn ping(pool: &Pool) -> sqlx::Result<()> {
-    sqlx::query_scalar::<_, i64>("SELECT COUNT(*) FROM _sqlx_migrations")
-        .fetch_one(pool)
+/// How long the health check's write may wait for the write lock. A write transaction of the
+/// server takes milliseconds; one held longer than this means the database is not serving.
+pub const HEALTH_WRITE_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// Does the database take a durable write? The health check rewrites its one row of
+/// `health_probe` in a write transaction and commits it (`synchronous = FULL`: the commit is
+/// on disk when this returns). A read alone proves little: it can be answered from a
+/// connection's page cache while the file has been emptied, and it succeeds on a full disk.
+///
+/// Only SQLite touches the database file. Opening it with `std::fs` to read its header and
+/// closing that descriptor released every POSIX lock the process held on it, so that the next
+/// outside client (a `sqlite3 .backup`) took itself for the last user and deleted the WAL the
+/// server kept writing into (SQLite's "How To Corrupt An SQLite Database File", §2.2).
+pub async fn ping(pool: &Pool) -> Result<(), HealthError> {
+    let probe = async {
+        let mut tx = begin_write(pool).await?;
+        sqlx::query(
+            "INSERT INTO health_probe (id, checked_at) VALUES (1, ?) \
+             ON CONFLICT (id) DO UPDATE SET checked_at = excluded.checked_at",
+        )
+        .bind(now_text())
+        .execute(&mut *tx)
         .await?;
-    let file = pool.connect_options().get_filename().to_path_buf();
-    if file.as_os_str() == ":memory:" {
-        return Ok(());
+        tx.commit().await
+    };
+    match tokio::time::timeout(HEALTH_WRITE_TIMEOUT, probe).await {
+        Ok(Ok(())) => Ok(()),
+        Ok(Err(e)) => Err(HealthError::Database(e)),
+        Err(_) => Err(HealthError::WriteTimeout),
     }
-    let mut header = [0u8; 16];
-    let read = tokio::task::spawn_blocking(move || {
-        use std::io::Read;
-        std::fs::File::open(&file)
-            .and_then(|mut f| f.read_exact(&mut header))
-            .map(|()| header)
-    })
-    .await
-    .map_err(|e| sqlx::Error::Io(std::io::Error::other(e)))?;
-    match read {
-        Ok(h) if &h == b"SQLite format 3\0" => Ok(()),
-        Ok(_) => Err(sqlx::Error::Protocol(
-            "the database file is not a SQLite database any more".into(),
-        )),
-        Err(e) => Err(sqlx::Error::Io(e)),
+}
+
+/// Why the database failed its health check.
+#[derive(Debug, thiserror::Error)]
+pub enum HealthError {
+    #[error("the database does not take a write: {0}")]
+    Database(#[source] sqlx::Error),
+    #[error("the database did not take a write within {} s", HEALTH_WRITE_TIMEOUT.as_secs())]
+    WriteTimeout,
+}
+
+/// Opens an existing database for an outside tool (`rotometer backup`): never creates it,
+/// never migrates it (a tool must not upgrade the schema under an older running server).
+pub async fn open_existing(url: &str) -> anyhow::Result<Pool> {
+    let opts = SqliteConnectOptions::from_str(url)
+        .with_context(|| format!("database URL '{url}'"))?
+        .create_if_missing(false)
+        .busy_timeout(BUSY_TIMEOUT)
+        .foreign_keys(true);
+    SqlitePoolOptions::new()
+        .max_connections(1)
+        .connect_with(opts)
+        .await
+        .with_context(|| format!("opening database '{url}'"))
+}
+
+/// Copies the database, consistent as of one moment, into the new file `out` with SQLite's
+/// `VACUUM INTO`: SQLite reads its own file under its own locks, so the copy is safe while a
+/// server writes (a `cp` of a WAL database is not, and an outside `sqlite3` process is only as
+/// safe as every other opener of the file). The copy is compacted and has no WAL.
+pub async fn vacuum_into(pool: &Pool, out: &std::path::Path) -> anyhow::Result<()> {
+    let target = out
+        .to_str()
+        .with_context(|| format!("backup path {} is not valid UTF-8", out.display()))?;
+    sqlx::query("VACUUM INTO ?")
+        .bind(target)
+        .execute(pool)
+        .await
+        .with_context(|| format!("writing the backup {}", out.display()))?;
+    Ok(())
+}
+
+/// `PRAGMA integrity_check` of a database: `Ok` when SQLite answers `ok`, else its findings.
+pub async fn integrity_check(pool: &Pool) -> anyhow::Result<()> {
+    let rows: Vec<String> = sqlx::query_scalar("PRAGMA integrity_check").fetch_all(pool).await?;
+    if rows.len() == 1 && rows[0] == "ok" {
+        Ok(())
+    } else {
+        anyhow::bail!("integrity check failed: {}", rows.join("; "))
     }
 }

@@ -82,7 +82,9 @@ impl AppState {
                 crate::storage::UNREFERENCED_DIR
             ),
             Ok(_) => {}
-            Err(e) => tracing::error!(error = %e, "moving referenced files back from the unreferenced directory failed"),
+            Err(e) => {
+                tracing::error!(error = %e, "moving referenced files back from the unreferenced directory failed")
+            }
         }
         let mut moved = 0usize;
         for key in self.store.list_keys().await? {

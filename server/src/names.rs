@@ -78,7 +78,10 @@ pub fn normalize(field: &str, raw: &str, spaces: Spaces, max_chars: usize) -> Re
     }
     if spaces == Spaces::Inner {
         if text.starts_with(' ') || text.ends_with(' ') {
-            return Err(ApiError::invalid_value(field, "begins or ends with a space".to_string()));
+            return Err(ApiError::invalid_value(
+                field,
+                "begins or ends with a space".to_string(),
+            ));
         }
         if let Some(i) = text.find("  ") {
             let pos = text[..i].chars().count() + 2;
@@ -141,7 +144,10 @@ mod tests {
         assert_eq!(normalize("code", "Zoë-07", Spaces::None, 64).unwrap(), "Zoë-07");
         // e + combining acute becomes é (one code point).
         assert_eq!(normalize("code", "Jose\u{301}", Spaces::None, 64).unwrap(), "Jos\u{e9}");
-        assert_eq!(normalize("name", "Parkinson patients", Spaces::Inner, 200).unwrap(), "Parkinson patients");
+        assert_eq!(
+            normalize("name", "Parkinson patients", Spaces::Inner, 200).unwrap(),
+            "Parkinson patients"
+        );
         assert_eq!(normalize("name", "患者さん", Spaces::Inner, 200).unwrap(), "患者さん");
         assert_eq!(normalize("name", "Группа 1", Spaces::Inner, 200).unwrap(), "Группа 1");
     }

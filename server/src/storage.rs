@@ -560,7 +560,9 @@ fn keys_under(root: &Path) -> io::Result<Vec<String>> {
                 match f.file_name().to_str() {
                     // In its own fan-out directory only: a key elsewhere is no object.
                     Some(name) if is_key(name) && name[0..4] == fan_out => keys.push(name.to_string()),
-                    _ => tracing::warn!(path = %f.path().display(), "not a stored object (no SHA-256 key, or not in its fan-out directory): left alone"),
+                    _ => {
+                        tracing::warn!(path = %f.path().display(), "not a stored object (no SHA-256 key, or not in its fan-out directory): left alone")
+                    }
                 }
             }
         }

@@ -349,11 +349,17 @@ pub async fn stage_body(state: &AppState, headers: &HeaderMap, body: Body) -> Ap
 /// [`stage_body`] that sends the bytes to `tee` (whose reader hashes and checks them).
 pub async fn stage_body_tee(state: &AppState, headers: &HeaderMap, body: Body, tee: Tee) -> ApiResult<Staged> {
     check_declared_length(headers, state.config.max_upload_bytes)?;
-    if let Some(len) = declared_length(headers) {
-        check_free_space(state, len)?;
+    let mut stream = body.into_data_stream();
+    if let Some(len) = declared_length(headers)
+        && let Err(full) = check_free_space(state, len)
+    {
+        // Read (and discard) a body up to the drain cap first, as for 413: ordinary clients
+        // see the answer instead of a broken pipe.
+        drain(&mut stream, 0, 0).await;
+        return Err(full);
     }
     let digest = client_digest(headers)?;
-    stage_stream_tee(state, body.into_data_stream(), digest.as_deref(), tee).await
+    stage_stream_tee(state, stream, digest.as_deref(), tee).await
 }
 
 #[cfg(test)]

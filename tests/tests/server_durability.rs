@@ -73,7 +73,9 @@ async fn answered_writes_survive_health_checks_outside_clients_a_backup_and_a_ki
     let mut before_backup = 0;
     let backup = scratch.path().join("backup.db");
     for i in 0..60 {
-        let r = c.post("/api/v1/studies", serde_json::json!({"name": format!("study {i}")})).await;
+        let r = c
+            .post("/api/v1/studies", serde_json::json!({"name": format!("study {i}")}))
+            .await;
         assert_eq!(r.status, 201, "{}", r.text);
         answered.push(r.json["id"].as_str().unwrap().to_string());
         if i == 30 {
@@ -123,12 +125,19 @@ async fn answered_writes_survive_health_checks_outside_clients_a_backup_and_a_ki
     let mut words = in_backup.split_whitespace();
     assert_eq!(words.next(), Some("ok"), "{in_backup}");
     let n: usize = words.next().unwrap().parse().unwrap();
-    assert!(n >= before_backup, "the backup holds {n} studies, {before_backup} were answered before it");
+    assert!(
+        n >= before_backup,
+        "the backup holds {n} studies, {before_backup} were answered before it"
+    );
 
     let server = Server::start(dir.path(), &[]);
     let c = server.client(&token);
     for id in &answered {
         let r = c.get(&format!("/api/v1/studies/{id}")).await;
-        assert_eq!(r.status, 200, "study {id}, answered 201, is gone after the restart: {}", r.text);
+        assert_eq!(
+            r.status, 200,
+            "study {id}, answered 201, is gone after the restart: {}",
+            r.text
+        );
     }
 }

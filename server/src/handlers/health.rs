@@ -69,6 +69,10 @@ pub async fn healthz(State(st): State<AppState>) -> (StatusCode, Json<Health>) {
     if !ok {
         tracing::warn!(error = health.error.as_deref().unwrap_or(""), "health check failed");
     }
-    let status = if ok { StatusCode::OK } else { StatusCode::SERVICE_UNAVAILABLE };
+    let status = if ok {
+        StatusCode::OK
+    } else {
+        StatusCode::SERVICE_UNAVAILABLE
+    };
     (status, Json(health))
 }

@@ -159,30 +159,48 @@ pub struct Page {
 /// server takes milliseconds; one held longer than this means the database is not serving.
 pub const HEALTH_WRITE_TIMEOUT: Duration = Duration::from_secs(5);
 
-/// Does the database take a durable write? The health check rewrites its one row of
-/// `health_probe` in a write transaction and commits it (`synchronous = FULL`: the commit is
-/// on disk when this returns). A read alone proves little: it can be answered from a
-/// connection's page cache while the file has been emptied, and it succeeds on a full disk.
+/// Does the database take a durable write, and is it in the file? The health check rewrites
+/// the one row of `health_probe` with a fresh nonce in a write transaction (`synchronous =
+/// FULL`: on disk when the commit returns), then reads it back through a connection of its own,
+/// opened for this check: a new connection starts with an empty page cache, so it reads the
+/// file. A read on a pooled connection proves little — it was answered from the page cache
+/// while the file had been emptied — and a read alone succeeds on a full disk.
 ///
 /// Only SQLite touches the database file. Opening it with `std::fs` to read its header and
 /// closing that descriptor released every POSIX lock the process held on it, so that the next
 /// outside client (a `sqlite3 .backup`) took itself for the last user and deleted the WAL the
-/// server kept writing into (SQLite's "How To Corrupt An SQLite Database File", §2.2).
+/// server kept writing into (SQLite's "How To Corrupt An SQLite Database File", §2.2). SQLite's
+/// own connections share one lock table per file within the process and defer closing a
+/// descriptor while another connection holds locks, so opening and closing one is safe.
 pub async fn ping(pool: &Pool) -> Result<(), HealthError> {
+    let nonce = new_id("hp");
     let probe = async {
-        let mut tx = begin_write(pool).await?;
+        let mut tx = begin_write(pool).await.map_err(HealthError::Database)?;
         sqlx::query(
-            "INSERT INTO health_probe (id, checked_at) VALUES (1, ?) \
-             ON CONFLICT (id) DO UPDATE SET checked_at = excluded.checked_at",
+            "INSERT INTO health_probe (id, checked_at, nonce) VALUES (1, ?, ?) \
+             ON CONFLICT (id) DO UPDATE SET checked_at = excluded.checked_at, nonce = excluded.nonce",
         )
         .bind(now_text())
+        .bind(&nonce)
         .execute(&mut *tx)
-        .await?;
-        tx.commit().await
+        .await
+        .map_err(HealthError::Database)?;
+        tx.commit().await.map_err(HealthError::Database)?;
+        let opts = (*pool.connect_options()).clone().create_if_missing(false);
+        let mut fresh = sqlx::ConnectOptions::connect(&opts)
+            .await
+            .map_err(HealthError::Reread)?;
+        let read: Result<Option<String>, _> = sqlx::query_scalar("SELECT nonce FROM health_probe WHERE id = 1")
+            .fetch_optional(&mut fresh)
+            .await;
+        let _ = sqlx::Connection::close(fresh).await;
+        match read.map_err(HealthError::Reread)? {
+            Some(n) if n == nonce => Ok(()),
+            _ => Err(HealthError::NotInFile),
+        }
     };
     match tokio::time::timeout(HEALTH_WRITE_TIMEOUT, probe).await {
-        Ok(Ok(())) => Ok(()),
-        Ok(Err(e)) => Err(HealthError::Database(e)),
+        Ok(r) => r,
         Err(_) => Err(HealthError::WriteTimeout),
     }
 }
@@ -192,6 +210,10 @@ pub async fn ping(pool: &Pool) -> Result<(), HealthError> {
 pub enum HealthError {
     #[error("the database does not take a write: {0}")]
     Database(#[source] sqlx::Error),
+    #[error("what the database took cannot be read back from its file: {0}")]
+    Reread(#[source] sqlx::Error),
+    #[error("the database file does not hold what was just committed (was it replaced or emptied?)")]
+    NotInFile,
     #[error("the database did not take a write within {} s", HEALTH_WRITE_TIMEOUT.as_secs())]
     WriteTimeout,
 }

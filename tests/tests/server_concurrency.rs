@@ -1,5 +1,5 @@
-//! 20 uploads at once — 10 different files and 10 copies of one file — to one study: every file
-//! is stored once, the copies are one recording (one 201, the rest 200), no request fails
+//! 20 uploads at once — 10 different files and 10 copies of one file (for one participant) — to
+//! one study: every file is stored once, the copies are one recording (one 201, the rest 200), no request fails
 //! (no "database is locked"), and every job completes.
 
 use rotometer_e2e::*;
@@ -20,7 +20,8 @@ async fn twenty_concurrent_uploads_store_each_file_once() {
     let mut tasks = Vec::new();
     for (i, f) in files.into_iter().enumerate() {
         let c = c.clone();
-        let p = if i % 2 == 0 {
+        // The copies go to one participant: the same bytes for another one are a mix-up (409).
+        let p = if i % 2 == 0 || i >= 10 {
             fx.participant_a.clone()
         } else {
             fx.participant_b.clone()

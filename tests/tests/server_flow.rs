@@ -84,6 +84,37 @@ async fn full_flow_matches_offline_analysis() {
     assert_eq!(dup.json["duplicate"], true);
     assert_eq!(dup.json["recording"]["id"], rec.as_str());
     assert_eq!(dup.json["job"]["id"], job.as_str());
+    // The same bytes for another participant, or with another device: a mix-up, 409 naming the
+    // recording that has them and its owner; nothing registered for the second one.
+    let other = c.put_bytes(&fx.upload_path(&fx.participant_b), bytes.clone()).await;
+    let detail = other.problem(409);
+    assert!(detail.contains("'P001'") && detail.contains(&rec), "{detail}");
+    let dev2 = c
+        .create(
+            &format!("/api/v1/studies/{}/devices", fx.study),
+            json!({"serial": "DEV-2", "model": "sim"}),
+        )
+        .await;
+    let other = c
+        .put_bytes(
+            &format!("{path}&device={}", dev2["id"].as_str().unwrap()),
+            bytes.clone(),
+        )
+        .await;
+    let detail = other.problem(409);
+    assert!(detail.contains("'DEV-2'") && detail.contains(&rec), "{detail}");
+    let listed = c
+        .get(&format!(
+            "/api/v1/studies/{}/recordings?participant={}",
+            fx.study, fx.participant_b
+        ))
+        .await;
+    assert_eq!(
+        listed.json["items"].as_array().map(Vec::len),
+        Some(0),
+        "{}",
+        listed.text
+    );
 
     let done = c.wait_job(&job, JOB_TIMEOUT).await;
     assert_eq!(done["state"], "succeeded", "{done}");

@@ -154,6 +154,7 @@ async fn register(
     };
     // Fast path for a duplicate: no parse, no write.
     if let Some(rec) = db::recordings::find_by_sha256(&st.pool, study, &staged.sha256).await? {
+        same_owner(&mut *st.pool.acquire().await?, &rec, p, given_device.as_ref()).await?;
         let job = db::jobs::list_for_recording(&st.pool, &rec.id)
             .await?
             .into_iter()
@@ -165,7 +166,7 @@ async fn register(
     let inspection = join_check(check).await?;
 
     // The device: given, else the one whose serial the file reports.
-    let device = match given_device {
+    let device = match given_device.clone() {
         Some(d) => Some(d),
         None => match inspection.device_serial.as_deref() {
             Some(serial) => db::devices::find_by_serial(&st.pool, study, serial).await?,
@@ -185,6 +186,7 @@ async fn register(
         let mut tx = db::begin_write(&st.pool).await?;
         // A concurrent identical upload may have registered it meanwhile.
         if let Some(rec) = db::recordings::find_by_sha256(&mut *tx, study, &sha).await? {
+            same_owner(&mut tx, &rec, p, given_device.as_ref()).await?;
             let job = db::jobs::list_for_recording(&mut *tx, &rec.id)
                 .await?
                 .into_iter()
@@ -252,6 +254,44 @@ async fn register(
     }
     drop(refs);
     outcome
+}
+
+/// A duplicate is the same upload only for the same participant (and, when one is given, the
+/// same device): the same bytes sent for another participant are a mix-up that must be seen at
+/// once — answering `200 duplicate` registered nothing for the second participant and said so
+/// nowhere. 409, naming the recording that has them and its owner.
+async fn same_owner(
+    conn: &mut db::Conn,
+    rec: &Recording,
+    participant: &str,
+    device: Option<&db::devices::Device>,
+) -> ApiResult<()> {
+    if rec.participant_id != participant {
+        let owner = db::participants::get(&mut *conn, &rec.study_id, &rec.participant_id)
+            .await?
+            .map(|o| o.code)
+            .unwrap_or_else(|| rec.participant_id.clone());
+        return Err(ApiError::Conflict(format!(
+            "these bytes were already uploaded for participant '{owner}' ({}) as recording {} on {}; if that was a mix-up, delete that recording and upload again",
+            rec.participant_id, rec.id, rec.uploaded_at
+        )));
+    }
+    if let Some(d) = device
+        && rec.device_id.as_deref() != Some(d.id.as_str())
+    {
+        let owner = match rec.device_id.as_deref() {
+            Some(id) => match db::devices::get(&mut *conn, &rec.study_id, id).await? {
+                Some(o) => format!("device '{}' ({id})", o.serial),
+                None => format!("device {id}"),
+            },
+            None => "no device".to_string(),
+        };
+        return Err(ApiError::Conflict(format!(
+            "these bytes were already uploaded as recording {} with {owner}, not device '{}' ({}); if that was a mix-up, delete that recording and upload again",
+            rec.id, d.serial, d.id
+        )));
+    }
+    Ok(())
 }
 
 async fn participant_for_upload(st: &AppState, auth: &Auth, study: &str, p: &str) -> ApiResult<()> {

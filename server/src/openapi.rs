@@ -188,12 +188,20 @@ mod tests {
             status: "ok".into(),
             version: Some("0.1.0".into()),
             error: None,
+            database: "ok".into(),
+            free_bytes: Some(1 << 30),
+            min_free_bytes: 1 << 26,
+            disk_full: false,
         };
         assert_fits(&doc, "get", "/healthz", &ok);
         let down = Health {
             status: "unavailable".into(),
             version: None,
             error: Some("database is locked".into()),
+            database: "database is locked".into(),
+            free_bytes: None,
+            min_free_bytes: 1 << 26,
+            disk_full: false,
         };
         let schema = &doc["paths"]["/healthz"]["get"]["responses"]["503"]["content"]["application/json"]["schema"];
         let mut out = Vec::new();

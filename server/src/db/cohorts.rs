@@ -78,3 +78,11 @@ pub async fn delete(ex: impl SqliteExecutor<'_>, study_id: &str, id: &str) -> sq
         .await?;
     Ok(r.rows_affected() > 0)
 }
+
+/// `(id, name)` of every cohort of a study (the confusable-name check on create/update).
+pub async fn names(ex: impl SqliteExecutor<'_>, study_id: &str) -> sqlx::Result<Vec<(String, String)>> {
+    sqlx::query_as("SELECT id, name FROM cohorts WHERE study_id = ?")
+        .bind(study_id)
+        .fetch_all(ex)
+        .await
+}

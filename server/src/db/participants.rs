@@ -118,3 +118,11 @@ pub async fn delete(ex: impl SqliteExecutor<'_>, study_id: &str, id: &str) -> sq
         .await?;
     Ok(r.rows_affected() > 0)
 }
+
+/// `(id, code)` of every participant of a study (the confusable-code check on create/update).
+pub async fn codes(ex: impl SqliteExecutor<'_>, study_id: &str) -> sqlx::Result<Vec<(String, String)>> {
+    sqlx::query_as("SELECT id, code FROM participants WHERE study_id = ?")
+        .bind(study_id)
+        .fetch_all(ex)
+        .await
+}

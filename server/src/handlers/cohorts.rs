@@ -10,6 +10,31 @@ use axum::extract::State;
 use axum::http::StatusCode;
 use serde::Deserialize;
 
+/// Longest cohort name, characters.
+pub const MAX_NAME_LEN: usize = 200;
+
+/// The name as stored (NFC), or 422 naming the character that cannot be in one.
+fn check_name(name: &str) -> ApiResult<String> {
+    crate::names::normalize("name", name, crate::names::Spaces::Inner, MAX_NAME_LEN)
+}
+
+/// 409 when `name` looks like another cohort's name in the study, naming it.
+async fn check_confusable(tx: &mut db::Tx, study: &str, name: &str, this: Option<&str>) -> ApiResult<()> {
+    let existing = db::cohorts::names(&mut **tx, study).await?;
+    let others = existing.iter().filter(|(id, _)| Some(id.as_str()) != this);
+    if let Some(other) = crate::names::confusable_with(name, others.clone().map(|(_, n)| n.as_str())) {
+        let id = others
+            .clone()
+            .find(|(_, n)| n == other)
+            .map(|(id, _)| id.as_str())
+            .unwrap_or("");
+        return Err(ApiError::Conflict(format!(
+            "cohort name '{name}' looks like the existing cohort '{other}' ({id}) on screen; choose a name that cannot be mistaken for it"
+        )));
+    }
+    Ok(())
+}
+
 #[derive(Debug, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CohortFields {
@@ -28,8 +53,11 @@ pub async fn create(
 ) -> ApiResult<(StatusCode, Json<Cohort>)> {
     study_for(&st, &auth, &study, Role::Admin).await?;
     let Json(body) = body?;
-    let name = super::required(&body.name, "name")?;
+    super::required(&body.name, "name")?;
+    let name = check_name(body.name.as_deref().unwrap_or_default())?;
+    let name = name.as_str();
     let mut tx = db::begin_write(&st.pool).await?;
+    check_confusable(&mut tx, &study, name, None).await?;
     let c = db::cohorts::insert(&mut *tx, &study, name, body.description.as_deref())
         .await
         .map_err(|e| conflict(e, || format!("a cohort named '{name}' already exists in this study")))?;
@@ -88,17 +116,15 @@ pub async fn update(
     if body.name.as_deref().is_some_and(|n| n.trim().is_empty()) {
         return Err(ApiError::bad_request("field 'name' must not be blank"));
     }
+    let name = body.name.as_deref().map(check_name).transpose()?;
     let mut tx = db::begin_write(&st.pool).await?;
-    let c = db::cohorts::update(
-        &mut *tx,
-        &study,
-        &cohort,
-        body.name.as_deref(),
-        body.description.as_deref(),
-    )
-    .await
-    .map_err(|e| conflict(e, || "a cohort with that name already exists in this study".into()))?
-    .ok_or_else(|| ApiError::not_found(format_args!("cohort '{cohort}'")))?;
+    if let Some(n) = name.as_deref() {
+        check_confusable(&mut tx, &study, n, Some(&cohort)).await?;
+    }
+    let c = db::cohorts::update(&mut *tx, &study, &cohort, name.as_deref(), body.description.as_deref())
+        .await
+        .map_err(|e| conflict(e, || "a cohort with that name already exists in this study".into()))?
+        .ok_or_else(|| ApiError::not_found(format_args!("cohort '{cohort}'")))?;
     db::audit::append(
         &mut *tx,
         &auth.actor(),

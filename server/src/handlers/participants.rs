@@ -16,10 +16,25 @@ use serde::Deserialize;
 /// Codes are pseudonyms: short, no spaces, so that names are not typed in by habit.
 pub const MAX_CODE_LEN: usize = 64;
 
-fn check_code(code: &str) -> ApiResult<()> {
-    if code.len() > MAX_CODE_LEN || code.chars().any(char::is_whitespace) {
-        return Err(ApiError::bad_request(format!(
-            "participant code must be a pseudonymous code of at most {MAX_CODE_LEN} characters without spaces"
+/// The code as stored (NFC), or 422 naming the character that cannot be in one
+/// ([`crate::names`]).
+fn check_code(code: &str) -> ApiResult<String> {
+    crate::names::normalize("code", code, crate::names::Spaces::None, MAX_CODE_LEN)
+}
+
+/// 409 when `code` looks like another participant's code in the study (`P1` / `Р1`), naming it;
+/// inside the write transaction, so two look-alikes sent at once cannot both pass.
+async fn check_confusable(tx: &mut db::Tx, study: &str, code: &str, this: Option<&str>) -> ApiResult<()> {
+    let existing = db::participants::codes(&mut **tx, study).await?;
+    let others = existing.iter().filter(|(id, _)| Some(id.as_str()) != this);
+    if let Some(other) = crate::names::confusable_with(code, others.clone().map(|(_, c)| c.as_str())) {
+        let id = others
+            .clone()
+            .find(|(_, c)| c == other)
+            .map(|(id, _)| id.as_str())
+            .unwrap_or("");
+        return Err(ApiError::Conflict(format!(
+            "participant code '{code}' looks like the existing code '{other}' ({id}) on screen; choose a code that cannot be mistaken for it"
         )));
     }
     Ok(())
@@ -47,10 +62,11 @@ pub async fn create(
 ) -> ApiResult<(StatusCode, Json<Participant>)> {
     study_for(&st, &auth, &study, Role::Uploader).await?;
     let Json(body) = body?;
-    let code = super::required(&body.code, "code")?.to_string();
-    check_code(&code)?;
+    super::required(&body.code, "code")?;
+    let code = check_code(body.code.as_deref().unwrap_or_default())?;
     check_cohort(&st, &study, body.cohort_id.as_deref()).await?;
     let mut tx = db::begin_write(&st.pool).await?;
+    check_confusable(&mut tx, &study, &code, None).await?;
     let p = db::participants::insert(&mut *tx, &study, &code, &body)
         .await
         .map_err(|e| conflict(e, || format!("participant code '{code}' already exists in this study")))?;
@@ -127,7 +143,7 @@ pub async fn update(
         if code.trim().is_empty() {
             return Err(ApiError::bad_request("field 'code' must not be blank"));
         }
-        check_code(code)?;
+        body.code = Some(check_code(code)?);
     }
     let clear_cohort = body.cohort_id.as_deref() == Some("");
     if clear_cohort {
@@ -135,6 +151,9 @@ pub async fn update(
     }
     check_cohort(&st, &study, body.cohort_id.as_deref()).await?;
     let mut tx = db::begin_write(&st.pool).await?;
+    if let Some(code) = body.code.as_deref() {
+        check_confusable(&mut tx, &study, code, Some(&p)).await?;
+    }
     let row = db::participants::update(&mut *tx, &study, &p, &body, clear_cohort)
         .await
         .map_err(|e| conflict(e, || "that participant code already exists in this study".into()))?

@@ -171,6 +171,24 @@ async fn bad_input_is_refused_cleanly() {
         "gyroscope": {"k": [[-1.0,0.0,0.0],[0.0,-1.0,0.0],[0.0,0.0,-1.0]], "b": [0.0,0.0,0.0]}});
     let detail = c.post(&cal, mirror).await.problem(422);
     assert!(detail.contains("gyroscope.k"), "{detail}");
+    // Values that cannot be what they claim: a calibration time that is no time (was dropped
+    // and the profile dated now), a gain of 1e308, a handedness no group reads.
+    let dated = json!({"schema_version": 1, "calibrated_at": "yesterday",
+        "accelerometer": {"k": [[1.0,0.0,0.0],[0.0,1.0,0.0],[0.0,0.0,1.0]], "b": [0.0,0.0,0.0]},
+        "gyroscope": {"k": [[1.0,0.0,0.0],[0.0,1.0,0.0],[0.0,0.0,1.0]], "b": [0.0,0.0,0.0]}});
+    let detail = c.post(&cal, dated).await.problem(422);
+    assert!(
+        detail.contains("calibrated_at") && detail.contains("yesterday"),
+        "{detail}"
+    );
+    let detail = c
+        .put_bytes(&format!("{up}?beta=1e308"), good.clone())
+        .await
+        .problem(400);
+    assert!(detail.contains("beta"), "{detail}");
+    let r = c.post(&studies, json!({"code": "Z3", "handedness": "yes"})).await;
+    assert!(r.problem(422).contains("handedness"), "{}", r.text);
+    assert_eq!(recordings().await, 0);
 
     // The dashboard's multipart form gets the same full-file check (run while the part streams
     // in): a bad value is refused with its line, nothing is left behind.

@@ -179,6 +179,19 @@ impl CalibrationProfile {
     /// bias of 100 °/s turn a walk into circles — each analysed without a word before.
     pub fn check_plausible(&self) -> Result<(), ProfileError> {
         use bounds::*;
+        // The validity of a profile starts at its calibration time when none is given: a text
+        // that is no time ("yesterday") was dropped without a word and the profile dated now.
+        if let Some(at) = self.calibrated_at.as_deref()
+            && !crate::formats::timefmt::is_readable_instant(at.trim())
+        {
+            return Err(ProfileError::Implausible {
+                field: "calibrated_at".into(),
+                reason: format!(
+                    "'{}' is not a date or an RFC 3339 instant (e.g. 2024-03-01 or 2024-03-01T10:00:00Z)",
+                    crate::formats::shown(at.as_bytes())
+                ),
+            });
+        }
         check_scale("accelerometer", &self.accelerometer.k, SCALE_DIAGONAL, SCALE_CROSS_MAX)?;
         check_bias("accelerometer.b", &self.accelerometer.b, ACC_BIAS_MAX_G, "g")?;
         check_scale("gyroscope", &self.gyroscope.k, SCALE_DIAGONAL, SCALE_CROSS_MAX)?;
@@ -322,7 +335,12 @@ mod tests {
     #[test]
     fn implausible_profiles_are_refused_with_the_field() {
         type Edit = fn(&mut CalibrationProfile);
-        let cases: [(Edit, &str, &str); 9] = [
+        let cases: [(Edit, &str, &str); 10] = [
+            (
+                |p| p.calibrated_at = Some("yesterday".into()),
+                "calibrated_at",
+                "not a date",
+            ),
             (
                 |p| p.gyroscope.k = [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]],
                 "gyroscope.k",

@@ -411,7 +411,11 @@ pub fn calibrate(
     let profile = CalibrationProfile {
         schema_version: PROFILE_SCHEMA_VERSION,
         device_id: meta.device_id.clone(),
-        calibrated_at: meta.start_time.clone(),
+        // The session's start, where the file has one the profile's readers can place.
+        calibrated_at: meta
+            .start_time
+            .clone()
+            .filter(|t| crate::formats::timefmt::is_readable_instant(t.trim())),
         created_at: None,
         accelerometer: accel_fit.calibration,
         gyroscope: LinearCalibration {

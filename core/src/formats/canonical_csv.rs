@@ -217,7 +217,7 @@ impl<R: Read> CanonicalCsvReader<R> {
                             // Kept as written (the server shows it), but said when no date and
                             // time can be read from it: the server then cannot pick the
                             // calibration valid at the recording's start.
-                            if !is_readable_instant(&v) {
+                            if !super::timefmt::is_readable_instant(&v) {
                                 self.warnings.push(Warning {
                                     kind: "unreadable_start_time".into(),
                                     message: format!(
@@ -437,12 +437,6 @@ enum Next {
     /// A blank line, or one with problems (recorded in the issue list).
     Nothing,
     End,
-}
-
-/// Whether `text` names an instant the server can place: an RFC 3339 timestamp, or a civil
-/// date and time without zone (taken as UTC by the server, see docs/server.md).
-fn is_readable_instant(text: &str) -> bool {
-    text.parse::<jiff::Timestamp>().is_ok() || text.parse::<jiff::civil::DateTime>().is_ok()
 }
 
 #[inline]

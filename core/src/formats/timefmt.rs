@@ -19,6 +19,12 @@ pub fn iso_civil(epoch_s: i64, frac_s: f64) -> String {
     }
 }
 
+/// Whether `text` names an instant the server can place: an RFC 3339 timestamp, or a civil
+/// date (and time) without zone (taken as UTC by the server, see docs/server.md).
+pub fn is_readable_instant(text: &str) -> bool {
+    text.parse::<jiff::Timestamp>().is_ok() || text.parse::<jiff::civil::DateTime>().is_ok()
+}
+
 /// Formats a UTC instant (seconds since the Unix epoch) as ISO-8601 with `Z`.
 pub fn iso_utc(epoch_s: f64) -> String {
     let whole = epoch_s.floor();

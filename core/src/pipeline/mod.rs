@@ -117,6 +117,11 @@ pub fn analyze<S: SampleSource + ?Sized>(
     run::run(src, config, observer)
 }
 
+/// Largest Madgwick gain accepted. β is the filter's step towards the accelerometer (and
+/// magnetometer) per second, in rad/s: the paper uses 0.03 (1 for the gyro-less MAG mode), and
+/// at 10 the filter follows every step's acceleration spike; 1e308 is a typo, not a setting.
+pub const MAX_BETA: f64 = 10.0;
+
 /// Fastest heading-series rate a report may ask for, Hz: the series is a decimation, and no
 /// logger this reads samples faster than the CWA reader's 3 200 Hz cap.
 pub const MAX_HEADING_RATE_HZ: f64 = 3200.0;
@@ -129,9 +134,11 @@ impl AnalysisConfig {
     pub fn validate(&self) -> Result<(), AnalysisError> {
         let bad = |m: String| Err(AnalysisError::InvalidParameter(m));
         if let Some(b) = self.beta
-            && !(b.is_finite() && b > 0.0)
+            && !(b.is_finite() && b > 0.0 && b <= MAX_BETA)
         {
-            return bad(format!("beta must be a positive number, got {b}"));
+            return bad(format!(
+                "beta must be above 0 and at most {MAX_BETA} (the paper uses 0.03, and 1 for MAG), got {b}"
+            ));
         }
         let r = self.heading_rate_hz;
         if !(r.is_finite() && r > 0.0 && r <= MAX_HEADING_RATE_HZ) {

@@ -22,6 +22,29 @@ fn check_code(code: &str) -> ApiResult<String> {
     crate::names::normalize("code", code, crate::names::Spaces::None, MAX_CODE_LEN)
 }
 
+/// Handedness as the cohort comparisons (left- vs right-handers) read it.
+pub const HANDEDNESS: [&str; 3] = ["right", "left", "ambidextrous"];
+
+/// Refuses values the descriptive fields cannot mean: a handedness other than
+/// [`HANDEDNESS`] (a typo would put the participant in no handedness group), and control or
+/// invisible characters in `sex` and `age_band` (stored NFC).
+fn check_fields(body: &mut ParticipantFields) -> ApiResult<()> {
+    if let Some(h) = body.handedness.as_deref()
+        && !HANDEDNESS.contains(&h)
+    {
+        return Err(ApiError::invalid_value(
+            "handedness",
+            format!("'{h}' is not one of {}", HANDEDNESS.join(", ")),
+        ));
+    }
+    for (field, value) in [("sex", &mut body.sex), ("age_band", &mut body.age_band)] {
+        if let Some(v) = value.as_deref() {
+            *value = Some(crate::names::normalize(field, v, crate::names::Spaces::Inner, 64)?);
+        }
+    }
+    Ok(())
+}
+
 /// 409 when `code` looks like another participant's code in the study (`P1` / `Р1`), naming it;
 /// inside the write transaction, so two look-alikes sent at once cannot both pass.
 async fn check_confusable(tx: &mut db::Tx, study: &str, code: &str, this: Option<&str>) -> ApiResult<()> {
@@ -61,9 +84,10 @@ pub async fn create(
     body: Result<Json<ParticipantFields>, ApiError>,
 ) -> ApiResult<(StatusCode, Json<Participant>)> {
     study_for(&st, &auth, &study, Role::Uploader).await?;
-    let Json(body) = body?;
+    let Json(mut body) = body?;
     super::required(&body.code, "code")?;
     let code = check_code(body.code.as_deref().unwrap_or_default())?;
+    check_fields(&mut body)?;
     check_cohort(&st, &study, body.cohort_id.as_deref()).await?;
     let mut tx = db::begin_write(&st.pool).await?;
     check_confusable(&mut tx, &study, &code, None).await?;
@@ -145,6 +169,7 @@ pub async fn update(
         }
         body.code = Some(check_code(code)?);
     }
+    check_fields(&mut body)?;
     let clear_cohort = body.cohort_id.as_deref() == Some("");
     if clear_cohort {
         body.cohort_id = None;

@@ -52,12 +52,7 @@ pub fn build_config(opts: &AnalysisOptions, device_mounting: Option<&str>) -> Ap
                 .map_err(|e| ApiError::bad_request(format!("method: {e}")))?,
         );
     }
-    if let Some(b) = opts.beta {
-        if !(b.is_finite() && b > 0.0) {
-            return Err(ApiError::bad_request("beta must be a positive number"));
-        }
-        c.beta = Some(b);
-    }
+    c.beta = opts.beta;
     let mounting = opts.mounting.as_deref().or(device_mounting).unwrap_or("auto");
     c.mounting = mounting
         .parse::<MountingSpec>()
@@ -76,6 +71,8 @@ pub fn build_config(opts: &AnalysisOptions, device_mounting: Option<&str>) -> Ap
     if let Some(a) = opts.ambulation.as_deref() {
         c.ambulation = a.parse().map_err(ApiError::bad_request)?;
     }
+    // β and the other parameters are judged by the pipeline's own check, as for the CLI.
+    c.validate().map_err(|e| ApiError::bad_request(e.to_string()))?;
     Ok(c)
 }
 

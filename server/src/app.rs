@@ -296,13 +296,36 @@ pub async fn serve(config: ServerConfig) -> anyhow::Result<()> {
         }
     });
     let stop_tx2 = stop_tx.clone();
-    axum::serve(listener, app)
-        .with_graceful_shutdown(async move {
-            shutdown_signal().await;
-            tracing::info!("shutdown requested");
-            let _ = stop_tx2.send(true);
-        })
-        .await?;
+    let (asked_tx, asked_rx) = tokio::sync::oneshot::channel::<()>();
+    let mut http = tokio::spawn(
+        axum::serve(listener, app)
+            .with_graceful_shutdown(async move {
+                shutdown_signal().await;
+                tracing::info!("shutdown requested");
+                let _ = stop_tx2.send(true);
+                let _ = asked_tx.send(());
+            })
+            .into_future(),
+    );
+    // Requests in flight get the grace period, like running jobs, and no more: a client that
+    // trickles an upload (or holds a download open) must not keep the process past the
+    // container's stop_grace_period, after which it is killed mid-write. Cut off, an upload's
+    // staging file is deleted and nothing is registered; the client sees the connection close.
+    let grace = Duration::from_secs_f64(state.config.shutdown_grace_s);
+    tokio::select! {
+        served = &mut http => served.context("the HTTP server task failed")??,
+        () = async {
+            if asked_rx.await.is_ok() {
+                tokio::time::sleep(grace).await;
+            } else {
+                std::future::pending::<()>().await;
+            }
+        } => {
+            tracing::warn!(grace_s = grace.as_secs_f64(), "requests still in flight after the shutdown grace period: closing their connections");
+            http.abort();
+            let _ = http.await;
+        }
+    }
     let _ = stop_tx.send(true);
     for h in handles {
         let _ = h.await;

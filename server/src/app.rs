@@ -43,9 +43,21 @@ impl AppState {
             .with_context(|| format!("creating data directory {}", config.store.data_dir.display()))?;
         // The store first: it takes the data directory's lock, and a refused second server
         // must not have opened, created or migrated any database.
-        let store: Arc<dyn BlobStore> =
-            Arc::new(LocalStore::open(&config.store.data_dir).context("opening the file store")?);
+        let local = LocalStore::open(&config.store.data_dir).context("opening the file store")?;
+        let sole_user = local.holds_lock() && config.store.database_url.is_none();
+        let store: Arc<dyn BlobStore> = Arc::new(local);
         let pool = crate::db::connect(&config.store.database_url()).await?;
+        if sole_user {
+            // The data directory's lock is ours, and the database is the data directory's own:
+            // a job still `running` belongs to a server that is gone (a crash, a kill).
+            let reclaimed = crate::db::jobs::expire_all_leases(&pool).await?;
+            if reclaimed > 0 {
+                tracing::warn!(
+                    reclaimed,
+                    "jobs left running by a stopped server are picked up again now"
+                );
+            }
+        }
         let filled = crate::db::recordings::fill_start_utc(&pool).await?;
         if filled > 0 {
             tracing::info!(

@@ -286,6 +286,8 @@ pub struct LocalStore {
     unreferenced: PathBuf,
     /// Held for the store's lifetime: one server per data directory.
     _lock: std::fs::File,
+    /// Whether the lock is really held (false on a file system without locks).
+    locked: bool,
 }
 
 /// File in the data directory a running server holds locked.
@@ -308,12 +310,14 @@ impl LocalStore {
             .truncate(false)
             .write(true)
             .open(data_dir.join(LOCK_FILE))?;
+        let mut locked = true;
         match lock.try_lock() {
             Ok(()) => {}
             // A file system without locks (some NFS or SMB mounts): served as before, unguarded.
             Err(std::fs::TryLockError::Error(e))
                 if e.kind() == io::ErrorKind::Unsupported || e.raw_os_error() == Some(libc_enolck()) =>
             {
+                locked = false;
                 tracing::warn!(
                     error = %e,
                     "the data directory's file system cannot lock {}: nothing stops a second server on it",
@@ -343,7 +347,13 @@ impl LocalStore {
             staging,
             unreferenced: data_dir.join(UNREFERENCED_DIR),
             _lock: lock,
+            locked,
         })
+    }
+
+    /// Whether this process holds the data directory's lock: then no other server uses it.
+    pub fn holds_lock(&self) -> bool {
+        self.locked
     }
 
     fn path_of(&self, key: &str) -> io::Result<PathBuf> {

@@ -183,3 +183,107 @@ async fn a_wrong_database_sets_files_aside_and_a_second_server_is_refused() {
     assert_eq!(result.status, 200, "{}", result.text);
     assert_eq!(c.get(&format!("/api/v1/recordings/{rec}/heading")).await.status, 200);
 }
+
+/// After a crash the restarted server holds the data directory's lock, so a job still marked
+/// running belongs to no live worker: it is picked up at once, not after its 30 s lease.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_job_left_running_by_a_crash_is_picked_up_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let admin = create_admin_token(dir.path());
+    let mut server = Server::start(dir.path(), &[("ROTOMETER_JOB_LEASE_S", "30")]);
+    let c = server.client(&admin);
+    let fx = Fixture::create(&c, "reclaim").await;
+    let bytes = canonical_csv(8.0 * 3600.0, 50.0, 5.0, 12);
+    let up = c.put_bytes(&fx.upload_path(&fx.participant_a), bytes).await;
+    assert_eq!(up.status, 201, "{}", up.text);
+    let job = up.json["job"]["id"].as_str().unwrap().to_string();
+    c.wait_running(
+        &job,
+        Duration::from_secs(60),
+        "the job finished before it could be interrupted",
+    )
+    .await;
+    server.kill();
+
+    let restarted = std::time::Instant::now();
+    let server = Server::start(dir.path(), &[("ROTOMETER_JOB_LEASE_S", "30")]);
+    let c = server.client(&admin);
+    loop {
+        let j = c.get(&format!("/api/v1/jobs/{job}")).await;
+        if j.json["attempts"] == 2 {
+            break;
+        }
+        assert!(
+            restarted.elapsed() < Duration::from_secs(15),
+            "not picked up again within 15 s of the restart (lease 30 s): {}",
+            j.text
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let done = c.wait_job(&job, Duration::from_secs(120)).await;
+    assert_eq!(done["state"], "succeeded", "{done}");
+}
+
+/// The object path of `key` under `root` (`ab/cd/<key>`).
+fn object(root: &std::path::Path, key: &str) -> std::path::PathBuf {
+    root.join(&key[0..2]).join(&key[2..4]).join(key)
+}
+
+/// A kill between storing an upload's file and registering it leaves the file without a row:
+/// the next start sets it aside, and uploading the same bytes again keeps one copy, not two.
+/// A set-aside file that the database refers to again (a restored database) is moved back.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_file_left_by_a_killed_upload_is_kept_once_and_referenced_files_come_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let admin = create_admin_token(dir.path());
+    let bytes = canonical_csv(20.0, 50.0, 5.0, 13);
+    let key = sha256_hex(&bytes);
+    let blobs = dir.path().join("blobs");
+    let aside = dir.path().join("unreferenced");
+    // What the killed upload left: its file in the store, no row.
+    {
+        let server = Server::start(dir.path(), &[]);
+        drop(server);
+    }
+    std::fs::create_dir_all(object(&blobs, &key).parent().unwrap()).unwrap();
+    std::fs::write(object(&blobs, &key), &bytes).unwrap();
+
+    let mut server = Server::start(dir.path(), &[]);
+    assert!(
+        object(&aside, &key).exists(),
+        "the file without a row was not set aside"
+    );
+    assert!(!object(&blobs, &key).exists());
+    let c = server.client(&admin);
+    let fx = Fixture::create(&c, "orphans").await;
+    let up = c.put_bytes(&fx.upload_path(&fx.participant_a), bytes.clone()).await;
+    assert_eq!(up.status, 201, "{}", up.text);
+    assert!(object(&blobs, &key).exists());
+    assert!(!object(&aside, &key).exists(), "two copies of the same bytes");
+    let done = c
+        .wait_job(up.json["job"]["id"].as_str().unwrap(), Duration::from_secs(120))
+        .await;
+    assert_eq!(done["state"], "succeeded", "{done}");
+
+    // The recording's file set aside (as an older start of a wrong database would have): the
+    // next start, whose database refers to it, moves it back.
+    assert!(server.terminate(Duration::from_secs(20)));
+    std::fs::create_dir_all(object(&aside, &key).parent().unwrap()).unwrap();
+    std::fs::rename(object(&blobs, &key), object(&aside, &key)).unwrap();
+    let server = Server::start(dir.path(), &[]);
+    assert!(object(&blobs, &key).exists(), "a referenced file stayed set aside");
+    assert!(!object(&aside, &key).exists());
+    let c = server.client(&admin);
+    let rec = up.json["recording"]["id"].as_str().unwrap();
+    let again = c
+        .post(&format!("/api/v1/recordings/{rec}/analyses"), serde_json::json!({}))
+        .await;
+    assert!(again.status == 201 || again.status == 202, "{}", again.text);
+    let done = c
+        .wait_job(
+            again.json["id"].as_str().or(again.json["job"]["id"].as_str()).unwrap(),
+            Duration::from_secs(120),
+        )
+        .await;
+    assert_eq!(done["state"], "succeeded", "{done}");
+}

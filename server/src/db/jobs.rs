@@ -138,6 +138,17 @@ pub async fn list_for_study(
     .await
 }
 
+/// Expires the lease of every running job, so that workers claim them at once (attempts and
+/// the last-attempt rule as for any expired lease). Only for a server that holds the data
+/// directory's lock at start-up: then the owners of those leases are dead processes, and
+/// waiting out a 30 s lease after a crash gains nothing. Returns the jobs reclaimed.
+pub async fn expire_all_leases(ex: impl SqliteExecutor<'_>) -> sqlx::Result<u64> {
+    let r = sqlx::query("UPDATE jobs SET lease_expires_ms = 0 WHERE state = 'running'")
+        .execute(ex)
+        .await?;
+    Ok(r.rows_affected())
+}
+
 /// Running jobs whose lease expired after the last allowed attempt become `dead`.
 pub async fn bury_expired(ex: impl SqliteExecutor<'_>) -> sqlx::Result<u64> {
     let r = sqlx::query(

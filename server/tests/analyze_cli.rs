@@ -103,8 +103,9 @@ fn outputs_never_overwrite_inputs_and_bad_parameters_are_named() {
     assert_eq!(std::fs::read(&walk).unwrap(), before, "the recording is unchanged");
 
     for (flag, value, says) in [
-        ("--beta", "NaN", "beta must be a positive number"),
-        ("--beta", "-1", "beta must be a positive number"),
+        ("--beta", "NaN", "beta must be above 0 and at most 10"),
+        ("--beta", "-1", "beta must be above 0 and at most 10"),
+        ("--beta", "1e308", "beta must be above 0 and at most 10"),
         ("--heading-rate-hz", "inf", "heading rate"),
         ("--heading-rate-hz", "0", "heading rate"),
     ] {

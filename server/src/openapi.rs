@@ -1,18 +1,25 @@
 //! The OpenAPI document, served at `/api/openapi.json` (no UI bundled: Swagger UI would need a
 //! download at build time, Scalar a CDN at run time — useless on closed hospital networks).
 
+use crate::error::PROBLEM_JSON;
 use crate::handlers::*;
 use axum::Json;
 use utoipa::OpenApi;
+use utoipa::openapi::content::ContentBuilder;
+use utoipa::openapi::header::HeaderBuilder;
+use utoipa::openapi::path::{Operation, ParameterIn};
+use utoipa::openapi::response::{Response, ResponseBuilder};
+use utoipa::openapi::schema::{ObjectBuilder, Type};
 use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
+use utoipa::openapi::{Ref, RefOr};
 
 #[derive(OpenApi)]
 #[openapi(
     info(title = "rotometer study server", description = "Studies, devices, calibrations, recordings, durable analysis jobs, laterality summaries and validations on a known path. Errors are application/problem+json."),
-    modifiers(&BearerAuth),
+    modifiers(&BearerAuth, &ErrorAnswers),
     security(("bearer" = [])),
     paths(
-        health::healthz,
+        health::healthz, document,
         tokens::me, tokens::create, tokens::create_for_study, tokens::list_for_study, tokens::revoke,
         studies::create, studies::list, studies::get, studies::update, studies::audit,
         cohorts::create, cohorts::list, cohorts::get, cohorts::update, cohorts::delete,
@@ -29,8 +36,9 @@ use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
         validations::create, validations::list, validations::get,
     ),
     // LevelRates is referenced only from a hand-written schema (the `schema_with` of
-    // AmbulationSummary's counts_per_walking_hour in rotometer-core).
-    components(schemas(crate::error::Problem, rotometer_core::ambulation::LevelRates))
+    // AmbulationSummary's counts_per_walking_hour in rotometer-core), JobState only from a
+    // query parameter's `value_type` (not collected by utoipa).
+    components(schemas(crate::error::Problem, rotometer_core::ambulation::LevelRates, jobs::JobState))
 )]
 #[derive(Debug)]
 pub struct ApiDoc;
@@ -48,7 +56,153 @@ impl utoipa::Modify for BearerAuth {
     }
 }
 
+/// A file's bytes as they are: the body of an upload (its schema only).
+#[derive(Debug, utoipa::ToSchema)]
+#[schema(value_type = String, format = Binary)]
+pub struct FileBytes(#[allow(dead_code)] Vec<u8>);
+
+/// Operations that need no token.
+const PUBLIC: [&str; 2] = ["health_healthz", "openapi_document"];
+/// Operations outside the request timeout (`app::router`'s `uploads`: a streamed body has an
+/// idle timeout instead, answered 400).
+const UNTIMED: [&str; 3] = [
+    "recordings_upload_raw",
+    "recordings_upload_multipart",
+    "calibrations_create",
+];
+
+/// Adds to every operation the error answers that do not depend on its handler, so that the
+/// document lists every status the server can answer (schemathesis holds the server to it:
+/// `tests/tests/server_schemathesis.rs`). Statuses that depend on the handler — 403 for a role
+/// above viewer, 409, 422 — are in the handlers' own annotations; a status they already
+/// declare keeps their description. Every error body is `application/problem+json`: the
+/// annotations say `body = Problem`, and this moves it to that media type.
+///
+/// - 401 with `WWW-Authenticate: Bearer` wherever a token is needed; the public operations
+///   (`/healthz`, this document) declare no security at all;
+/// - 400 where there is a parameter or a body to be malformed (path, query, header, JSON);
+/// - 404 where a path names an object (it may not exist, or not be visible to the token);
+/// - 413 where there is a body (JSON bodies: `ROTOMETER_MAX_JSON_BYTES`, uploads:
+///   `ROTOMETER_MAX_UPLOAD_BYTES`);
+/// - 408 outside the uploads (`ROTOMETER_REQUEST_TIMEOUT_S`);
+/// - 500 wherever a handler reaches the database or the store (all but `/healthz`, which
+///   answers 503 instead).
+#[derive(Debug)]
+struct ErrorAnswers;
+
+impl utoipa::Modify for ErrorAnswers {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        for item in openapi.paths.paths.values_mut() {
+            let ops = [
+                &mut item.get,
+                &mut item.put,
+                &mut item.post,
+                &mut item.patch,
+                &mut item.delete,
+            ];
+            for op in ops.into_iter().flatten() {
+                add_error_answers(op);
+            }
+        }
+    }
+}
+
+fn add_error_answers(op: &mut Operation) {
+    let id = op.operation_id.clone().unwrap_or_default();
+    let params: Vec<ParameterIn> = op
+        .parameters
+        .iter()
+        .flatten()
+        .filter_map(|p| match p {
+            RefOr::T(p) => Some(p.parameter_in.clone()),
+            RefOr::Ref(_) => None,
+        })
+        .collect();
+    let has_body = op.request_body.is_some();
+    let answers = &mut op.responses.responses;
+    for answer in answers.values_mut() {
+        if let RefOr::T(answer) = answer {
+            move_problem_to_problem_json(answer);
+        }
+    }
+    let mut add = |status: &str, answer: Response| {
+        answers.entry(status.to_string()).or_insert(RefOr::T(answer));
+    };
+    if PUBLIC.contains(&id.as_str()) {
+        op.security = Some(Vec::new());
+    } else {
+        let www_authenticate = HeaderBuilder::new()
+            .schema(Some(
+                ObjectBuilder::new()
+                    .schema_type(Type::String)
+                    .enum_values(Some(["Bearer"])),
+            ))
+            .description(Some("the scheme the server wants"))
+            .build();
+        add(
+            "401",
+            problem("no valid token: missing, malformed, unknown or revoked (problem+json)")
+                .header("WWW-Authenticate", www_authenticate)
+                .build(),
+        );
+    }
+    if !params.is_empty() || has_body {
+        add(
+            "400",
+            problem("a malformed parameter or body; `detail` names it (problem+json)").build(),
+        );
+    }
+    if params.contains(&ParameterIn::Path) {
+        add(
+            "404",
+            problem("not found, or not visible to this token (problem+json)").build(),
+        );
+    }
+    if has_body {
+        add(
+            "413",
+            problem("body larger than the configured limit (problem+json)").build(),
+        );
+    }
+    if !UNTIMED.contains(&id.as_str()) {
+        add(
+            "408",
+            problem("not answered within ROTOMETER_REQUEST_TIMEOUT_S (problem+json)").build(),
+        );
+    }
+    if id != "health_healthz" {
+        add(
+            "500",
+            problem("internal error; the details are in the server log, with the request id (problem+json)").build(),
+        );
+    }
+}
+
+/// A response with a problem document.
+fn problem(description: &str) -> ResponseBuilder {
+    ResponseBuilder::new().description(description).content(
+        PROBLEM_JSON,
+        ContentBuilder::new()
+            .schema(Some(Ref::from_schema_name("Problem")))
+            .build(),
+    )
+}
+
+/// An annotation's `body = Problem` is `application/json`; the server sends it as
+/// `application/problem+json`.
+fn move_problem_to_problem_json(answer: &mut Response) {
+    let is_problem = answer.content.get("application/json").is_some_and(|c| match c {
+        RefOr::T(c) => matches!(&c.schema, Some(RefOr::Ref(r)) if r.ref_location.ends_with("/Problem")),
+        RefOr::Ref(_) => false,
+    });
+    if is_problem && let Some(content) = answer.content.shift_remove("application/json") {
+        answer.content.insert(PROBLEM_JSON.to_string(), content);
+    }
+}
+
 /// `GET /api/openapi.json` (no token needed).
+#[utoipa::path(get, path = "/api/openapi.json", operation_id = "openapi_document", tag = "operations",
+    responses((status = 200, description = "this OpenAPI 3.1 document", body = Object)))]
 pub async fn document() -> Json<utoipa::openapi::OpenApi> {
     Json(ApiDoc::openapi())
 }
@@ -170,6 +324,84 @@ mod tests {
                 assert_ne!(p["required"], serde_json::Value::Bool(true), "{path} {name}: {p}");
             }
         }
+    }
+
+    /// What schemathesis found (issue 19) and `tests/tests/server_schemathesis.rs` holds against
+    /// the real server, checked here on the document alone: every error answer is a problem
+    /// document, a token is declared needed exactly where it is (with 401 and its
+    /// `WWW-Authenticate`), and the page bounds are those `PageQuery::page` enforces.
+    #[test]
+    fn errors_security_and_bounds_are_declared() {
+        use crate::handlers::MAX_LIMIT;
+        let doc = serde_json::to_value(ApiDoc::openapi()).unwrap();
+        assert!(
+            doc["paths"]["/api/openapi.json"]["get"].is_object(),
+            "the document itself"
+        );
+        let mut problems = Vec::new();
+        let mut limits = 0;
+        for (path, item) in doc["paths"].as_object().unwrap() {
+            for method in METHODS {
+                let Some(op) = item.get(method) else { continue };
+                let at = format!("{} {path}", method.to_uppercase());
+                let public = path == "/healthz" || path == "/api/openapi.json";
+                let responses = op["responses"].as_object().unwrap();
+                if public {
+                    if op["security"] != serde_json::json!([]) {
+                        problems.push(format!("{at}: needs no token but declares {}", op["security"]));
+                    }
+                    if responses.contains_key("401") {
+                        problems.push(format!("{at}: needs no token but declares 401"));
+                    }
+                } else {
+                    let header = &responses["401"]["headers"]["WWW-Authenticate"];
+                    if !header.is_object() {
+                        problems.push(format!("{at}: no 401 with WWW-Authenticate"));
+                    }
+                }
+                for (status, r) in responses {
+                    let is_error = status.starts_with('4') || status.starts_with('5');
+                    if !is_error || (path == "/healthz" && status == "503") {
+                        continue;
+                    }
+                    let types: Vec<&String> = r["content"].as_object().map(|c| c.keys().collect()).unwrap_or_default();
+                    if types != ["application/problem+json"]
+                        || r["content"]["application/problem+json"]["schema"]["$ref"] != "#/components/schemas/Problem"
+                    {
+                        problems.push(format!(
+                            "{at}: {status} is not a Problem as application/problem+json: {types:?}"
+                        ));
+                    }
+                }
+                let has_path_param = op["parameters"]
+                    .as_array()
+                    .is_some_and(|ps| ps.iter().any(|p| p["in"] == "path"));
+                if has_path_param && !responses.contains_key("404") {
+                    problems.push(format!("{at}: a path parameter but no 404"));
+                }
+                for p in op["parameters"].as_array().into_iter().flatten() {
+                    let (name, schema) = (p["name"].as_str().unwrap(), &p["schema"]);
+                    let expected = match name {
+                        "limit" => Some((1, Some(MAX_LIMIT))),
+                        "offset" | "after" => Some((0, None)),
+                        _ => None,
+                    };
+                    if let Some((min, max)) = expected {
+                        limits += 1;
+                        if schema["minimum"] != min || max.is_some_and(|m| schema["maximum"] != m) {
+                            problems.push(format!("{at}: {name} bounds {schema}, not {min}..{max:?}"));
+                        }
+                    }
+                }
+            }
+        }
+        assert!(limits > 20, "only {limits} paging parameters");
+        assert!(
+            problems.is_empty(),
+            "{} problems:\n{}",
+            problems.len(),
+            problems.join("\n")
+        );
     }
 
     fn upload_params(doc: &Value, method: &str) -> Vec<Value> {

@@ -66,7 +66,9 @@ fn norm_opt(v: Option<&str>, name: &str) -> ApiResult<Option<String>> {
 /// a session failing its checks fails the job with the reasons.
 #[utoipa::path(post, path = "/api/v1/devices/{device}/calibrations", operation_id = "calibrations_create", tag = "calibrations", params(("device" = String, Path, description = "device id"), CreateQuery,
         ("X-Content-SHA256" = Option<String>, Header, nullable = false, pattern = "^[0-9A-Fa-f]{64}$", description = "for a session file: SHA-256 of its bytes as 64 hex digits (optional); a mismatch is refused with 422 digest-mismatch")),
-    responses((status = 201, description = "the calibration profile or its calibration job", body = CalibrationCreated), (status = 422, description = "input not usable; `issues` says where and why (problem+json)", body = crate::error::Problem)))]
+    request_body(description = "`application/json`: a profile as `rotometer calibrate` writes it; any other Content-Type: a calibration session in any recording format, streamed",
+        content((Object = "application/json"), (crate::openapi::FileBytes = "application/octet-stream"))),
+    responses((status = 403, description = "the token's role in the study is below uploader (problem+json)", body = crate::error::Problem), (status = 201, description = "the calibration profile or its calibration job", body = CalibrationCreated), (status = 422, description = "input not usable; `issues` says where and why (problem+json)", body = crate::error::Problem)))]
 pub async fn create(
     State(st): State<AppState>,
     auth: Auth,

@@ -19,7 +19,7 @@ pub struct CohortFields {
 
 #[utoipa::path(post, path = "/api/v1/studies/{study}/cohorts", operation_id = "cohorts_create", tag = "cohorts", request_body = CohortFields,
     params(("study" = String, Path, description = "study id")),
-    responses((status = 201, description = "the new cohort", body = Cohort), (status = 409, description = "conflict (problem+json)", body = crate::error::Problem)))]
+    responses((status = 403, description = "the token's role in the study is below admin (problem+json)", body = crate::error::Problem), (status = 201, description = "the new cohort", body = Cohort), (status = 409, description = "conflict (problem+json)", body = crate::error::Problem)))]
 pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
@@ -76,7 +76,7 @@ pub async fn get(
 
 #[utoipa::path(patch, path = "/api/v1/studies/{study}/cohorts/{cohort}", operation_id = "cohorts_update", tag = "cohorts", request_body = CohortFields,
     params(("study" = String, Path, description = "study id"), ("cohort" = String, Path, description = "cohort id")),
-    responses((status = 200, description = "the updated cohort", body = Cohort)))]
+    responses((status = 403, description = "the token's role in the study is below admin (problem+json)", body = crate::error::Problem), (status = 409, description = "a cohort with that name already exists in the study (problem+json)", body = crate::error::Problem), (status = 200, description = "the updated cohort", body = Cohort)))]
 pub async fn update(
     State(st): State<AppState>,
     auth: Auth,
@@ -115,7 +115,7 @@ pub async fn update(
 /// Deletes a cohort (study admin); its participants stay, without a cohort.
 #[utoipa::path(delete, path = "/api/v1/studies/{study}/cohorts/{cohort}", operation_id = "cohorts_delete", tag = "cohorts",
     params(("study" = String, Path, description = "study id"), ("cohort" = String, Path, description = "cohort id")),
-    responses((status = 204, description = "deleted")))]
+    responses((status = 403, description = "the token's role in the study is below admin (problem+json)", body = crate::error::Problem), (status = 204, description = "deleted")))]
 pub async fn delete(
     State(st): State<AppState>,
     auth: Auth,

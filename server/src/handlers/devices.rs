@@ -30,7 +30,7 @@ pub fn check_mounting(m: &str) -> ApiResult<()> {
 
 #[utoipa::path(post, path = "/api/v1/studies/{study}/devices", operation_id = "devices_create", tag = "devices", request_body = DeviceFields,
     params(("study" = String, Path, description = "study id")),
-    responses((status = 201, description = "the new device", body = Device), (status = 409, description = "conflict (problem+json)", body = crate::error::Problem)))]
+    responses((status = 403, description = "the token's role in the study is below uploader (problem+json)", body = crate::error::Problem), (status = 201, description = "the new device", body = Device), (status = 409, description = "conflict (problem+json)", body = crate::error::Problem)))]
 pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
@@ -89,7 +89,7 @@ pub async fn get(
 
 #[utoipa::path(patch, path = "/api/v1/studies/{study}/devices/{device}", operation_id = "devices_update", tag = "devices", request_body = DeviceFields,
     params(("study" = String, Path, description = "study id"), ("device" = String, Path, description = "device id")),
-    responses((status = 200, description = "the updated device", body = Device)))]
+    responses((status = 403, description = "the token's role in the study is below uploader (problem+json)", body = crate::error::Problem), (status = 200, description = "the updated device", body = Device)))]
 pub async fn update(
     State(st): State<AppState>,
     auth: Auth,
@@ -120,7 +120,7 @@ pub async fn update(
 /// that results cite, and the schema would delete them with it.
 #[utoipa::path(delete, path = "/api/v1/studies/{study}/devices/{device}", operation_id = "devices_delete", tag = "devices",
     params(("study" = String, Path, description = "study id"), ("device" = String, Path, description = "device id")),
-    responses((status = 204, description = "deleted"),
+    responses((status = 403, description = "the token's role in the study is below admin (problem+json)", body = crate::error::Problem), (status = 204, description = "deleted"),
         (status = 409, description = "the device has recordings, calibration profiles or jobs (problem+json)", body = crate::error::Problem)))]
 pub async fn delete(
     State(st): State<AppState>,

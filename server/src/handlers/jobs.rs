@@ -91,12 +91,32 @@ pub async fn get(State(st): State<AppState>, auth: Auth, Path(id): Path<String>)
     }))
 }
 
+/// The states of a job (its schema only; `list` checks `?state=` against [`STATES`]).
+#[derive(Debug, utoipa::ToSchema)]
+#[schema(rename_all = "lowercase")]
+#[allow(dead_code)]
+pub enum JobState {
+    Queued,
+    Running,
+    Succeeded,
+    Failed,
+    Dead,
+}
+
+/// Every job state, as stored.
+pub const STATES: [&str; 5] = ["queued", "running", "succeeded", "failed", "dead"];
+
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[into_params(parameter_in = Query)]
 pub struct ListQuery {
     /// Only jobs in this state.
+    #[param(value_type = Option<JobState>)]
     pub state: Option<String>,
+    /// Items per page (default 100, at most 1000).
+    #[param(minimum = 1, maximum = 1000)]
     pub limit: Option<i64>,
+    /// Items to skip (default 0).
+    #[param(minimum = 0)]
     pub offset: Option<i64>,
 }
 
@@ -109,7 +129,6 @@ pub async fn list(
     Query(q): Query<ListQuery>,
 ) -> ApiResult<Json<Paged<Job>>> {
     study_for(&st, &auth, &study, Role::Viewer).await?;
-    const STATES: [&str; 5] = ["queued", "running", "succeeded", "failed", "dead"];
     if let Some(s) = q.state.as_deref()
         && !STATES.contains(&s)
     {

@@ -29,9 +29,11 @@ pub const MAX_LIMIT: i64 = 1000;
 #[derive(Debug, Clone, Copy, Default, Deserialize, utoipa::IntoParams)]
 #[into_params(parameter_in = Query)]
 pub struct PageQuery {
-    /// Items per page (default 100, at most 1000).
+    /// Items per page (default 100, at most 1000: [`MAX_LIMIT`]).
+    #[param(minimum = 1, maximum = 1000)]
     pub limit: Option<i64>,
-    /// Items to skip.
+    /// Items to skip (default 0).
+    #[param(minimum = 0)]
     pub offset: Option<i64>,
 }
 

@@ -38,7 +38,7 @@ async fn check_cohort(st: &AppState, study: &str, cohort: Option<&str>) -> ApiRe
 
 #[utoipa::path(post, path = "/api/v1/studies/{study}/participants", operation_id = "participants_create", tag = "participants", request_body = ParticipantFields,
     params(("study" = String, Path, description = "study id")),
-    responses((status = 201, description = "the new participant", body = Participant), (status = 409, description = "conflict (problem+json)", body = crate::error::Problem)))]
+    responses((status = 403, description = "the token's role in the study is below uploader (problem+json)", body = crate::error::Problem), (status = 201, description = "the new participant", body = Participant), (status = 409, description = "conflict (problem+json)", body = crate::error::Problem)))]
 pub async fn create(
     State(st): State<AppState>,
     auth: Auth,
@@ -72,7 +72,11 @@ pub async fn create(
 pub struct ListQuery {
     /// Only participants of this cohort.
     pub cohort: Option<String>,
+    /// Items per page (default 100, at most 1000).
+    #[param(minimum = 1, maximum = 1000)]
     pub limit: Option<i64>,
+    /// Items to skip (default 0).
+    #[param(minimum = 0)]
     pub offset: Option<i64>,
 }
 
@@ -114,7 +118,7 @@ pub async fn get(
 /// Updates fields; `"cohort_id": ""` removes the participant from their cohort.
 #[utoipa::path(patch, path = "/api/v1/studies/{study}/participants/{participant}", operation_id = "participants_update", tag = "participants", request_body = ParticipantFields,
     params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id")),
-    responses((status = 200, description = "the updated participant", body = Participant)))]
+    responses((status = 403, description = "the token's role in the study is below uploader (problem+json)", body = crate::error::Problem), (status = 409, description = "a participant with that code already exists in the study (problem+json)", body = crate::error::Problem), (status = 200, description = "the updated participant", body = Participant)))]
 pub async fn update(
     State(st): State<AppState>,
     auth: Auth,
@@ -155,7 +159,7 @@ pub async fn update(
 /// Deletes a participant without recordings (study admin).
 #[utoipa::path(delete, path = "/api/v1/studies/{study}/participants/{participant}", operation_id = "participants_delete", tag = "participants",
     params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id")),
-    responses((status = 204, description = "deleted"), (status = 409, description = "conflict (problem+json)", body = crate::error::Problem)))]
+    responses((status = 403, description = "the token's role in the study is below admin (problem+json)", body = crate::error::Problem), (status = 204, description = "deleted"), (status = 409, description = "conflict (problem+json)", body = crate::error::Problem)))]
 pub async fn delete(
     State(st): State<AppState>,
     auth: Auth,

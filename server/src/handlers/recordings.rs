@@ -266,8 +266,8 @@ async fn participant_for_upload(st: &AppState, auth: &Auth, study: &str, p: &str
 /// 201 with the new recording and its job, or 200 with the existing one for identical bytes.
 #[utoipa::path(put, path = "/api/v1/studies/{study}/participants/{participant}/recordings", operation_id = "recordings_upload_raw", tag = "recordings",
     params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id"), AnalysisOptions,
-        ("X-Content-SHA256" = Option<String>, Header, nullable = false, pattern = "^[0-9A-Fa-f]{64}$", description = "SHA-256 of the file's bytes as 64 hex digits (optional); when given, the stored bytes are checked against it and a mismatch is refused with 422 digest-mismatch, a malformed value with 400")), request_body(content = Vec<u8>, content_type = "application/octet-stream"),
-    responses((status = 201, description = "the new recording and its analysis job", body = UploadResponse), (status = 200, description = "these bytes were already uploaded to this study: the existing recording and its newest job", body = UploadResponse),
+        ("X-Content-SHA256" = Option<String>, Header, nullable = false, pattern = "^[0-9A-Fa-f]{64}$", description = "SHA-256 of the file's bytes as 64 hex digits (optional); when given, the stored bytes are checked against it and a mismatch is refused with 422 digest-mismatch, a malformed value with 400")), request_body(content = crate::openapi::FileBytes, content_type = "application/octet-stream", description = "the file as it is, streamed; any Content-Type is taken (the format is recognised by content)"),
+    responses((status = 403, description = "the token's role in the study is below uploader (problem+json)", body = crate::error::Problem), (status = 201, description = "the new recording and its analysis job", body = UploadResponse), (status = 200, description = "these bytes were already uploaded to this study: the existing recording and its newest job", body = UploadResponse),
         (status = 413, description = "body larger than the configured limit (problem+json)", body = crate::error::Problem), (status = 422, description = "input not usable; `issues` says where and why (problem+json)", body = crate::error::Problem)))]
 pub async fn upload_raw(
     State(st): State<AppState>,
@@ -317,7 +317,8 @@ async fn join_check(check: EarlyCheck) -> ApiResult<analysis::Inspection> {
 #[utoipa::path(post, path = "/api/v1/studies/{study}/participants/{participant}/recordings", operation_id = "recordings_upload_multipart", tag = "recordings",
     params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id"), AnalysisOptions,
         ("X-Content-SHA256" = Option<String>, Header, nullable = false, pattern = "^[0-9A-Fa-f]{64}$", description = "SHA-256 of the file's bytes as 64 hex digits (optional); when given, the stored bytes are checked against it and a mismatch is refused with 422 digest-mismatch, a malformed value with 400")),
-    responses((status = 201, description = "the new recording and its analysis job", body = UploadResponse), (status = 200, description = "these bytes were already uploaded to this study: the existing recording and its newest job", body = UploadResponse)))]
+    request_body(content = UploadForm, content_type = "multipart/form-data", description = "the recording in the part named `file`; other parts are ignored; a body that is not multipart/form-data, or has no `file` part, is 400"),
+    responses((status = 403, description = "the token's role in the study is below uploader (problem+json)", body = crate::error::Problem), (status = 422, description = "input not usable; `issues` says where and why; also a body whose SHA-256 is not X-Content-SHA256 (problem+json)", body = crate::error::Problem), (status = 201, description = "the new recording and its analysis job", body = UploadResponse), (status = 200, description = "these bytes were already uploaded to this study: the existing recording and its newest job", body = UploadResponse)))]
 pub async fn upload_multipart(
     State(st): State<AppState>,
     auth: Auth,
@@ -353,6 +354,16 @@ pub async fn upload_multipart(
     Err(ApiError::bad_request("the form has no 'file' field"))
 }
 
+/// The multipart form of an upload (its schema only: the handler streams the parts).
+#[derive(Debug, utoipa::ToSchema)]
+#[allow(dead_code)]
+pub struct UploadForm {
+    /// The recording's bytes (any format the server reads; the part's file name is recorded
+    /// unless `file_name` is given).
+    #[schema(value_type = String, format = Binary)]
+    pub file: Vec<u8>,
+}
+
 /// Filters of the recording list.
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[into_params(parameter_in = Query)]
@@ -363,7 +374,11 @@ pub struct ListQuery {
     pub from: Option<String>,
     /// …and before this one.
     pub to: Option<String>,
+    /// Items per page (default 100, at most 1000).
+    #[param(minimum = 1, maximum = 1000)]
     pub limit: Option<i64>,
+    /// Items to skip (default 0).
+    #[param(minimum = 0)]
     pub offset: Option<i64>,
 }
 
@@ -442,7 +457,7 @@ pub async fn jobs(
 /// (earlier results are kept).
 #[utoipa::path(post, path = "/api/v1/recordings/{recording}/analyses", operation_id = "recordings_reanalyze", tag = "recordings", request_body = AnalysisOptions,
     params(("recording" = String, Path, description = "recording id")),
-    responses((status = 201, description = "the new analysis job", body = Job)))]
+    responses((status = 403, description = "the token's role in the study is below uploader (problem+json)", body = crate::error::Problem), (status = 201, description = "the new analysis job", body = Job)))]
 pub async fn reanalyze(
     State(st): State<AppState>,
     auth: Auth,

@@ -67,7 +67,7 @@ pub async fn get(State(st): State<AppState>, auth: Auth, Path(study): Path<Strin
 /// Renames / re-describes a study (study admin).
 #[utoipa::path(patch, path = "/api/v1/studies/{study}", operation_id = "studies_update", tag = "studies", request_body = StudyFields,
     params(("study" = String, Path, description = "study id")),
-    responses((status = 200, description = "the updated study", body = Study)))]
+    responses((status = 403, description = "the token's role in the study is below admin (problem+json)", body = crate::error::Problem), (status = 200, description = "the updated study", body = Study)))]
 pub async fn update(
     State(st): State<AppState>,
     auth: Auth,
@@ -101,14 +101,16 @@ pub async fn update(
 #[into_params(parameter_in = Query)]
 pub struct AuditQuery {
     /// Entries after this sequence number (default 0).
+    #[param(minimum = 0)]
     pub after: Option<i64>,
     /// At most this many (default 100, at most 1000).
+    #[param(minimum = 1, maximum = 1000)]
     pub limit: Option<i64>,
 }
 
 /// The study's audit log (study admin).
 #[utoipa::path(get, path = "/api/v1/studies/{study}/audit", operation_id = "studies_audit", tag = "studies", params(("study" = String, Path, description = "study id"), AuditQuery),
-    responses((status = 200, description = "audit entries, oldest first", body = Vec<db::audit::AuditEntry>)))]
+    responses((status = 403, description = "the token's role in the study is below admin (problem+json)", body = crate::error::Problem), (status = 200, description = "audit entries, oldest first", body = Vec<db::audit::AuditEntry>)))]
 pub async fn audit(
     State(st): State<AppState>,
     auth: Auth,
@@ -116,8 +118,17 @@ pub async fn audit(
     Query(q): Query<AuditQuery>,
 ) -> ApiResult<Json<Vec<db::audit::AuditEntry>>> {
     study_for(&st, &auth, &study, Role::Admin).await?;
-    let limit = q.limit.unwrap_or(super::DEFAULT_LIMIT).clamp(1, super::MAX_LIMIT);
+    // The same bounds as every list (400 outside them, as the document declares).
+    let page = PageQuery {
+        limit: q.limit,
+        offset: None,
+    }
+    .page()?;
+    let after = q.after.unwrap_or(0);
+    if after < 0 {
+        return Err(ApiError::bad_request(format!("after must be ≥ 0, got {after}")));
+    }
     Ok(Json(
-        db::audit::list_for_study(&st.pool, &study, q.after.unwrap_or(0), limit).await?,
+        db::audit::list_for_study(&st.pool, &study, after, page.limit).await?,
     ))
 }

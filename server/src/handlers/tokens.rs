@@ -112,7 +112,7 @@ pub async fn create(
 
 #[utoipa::path(post, path = "/api/v1/studies/{study}/tokens", operation_id = "tokens_create_for_study", tag = "tokens", request_body = NewStudyToken,
     params(("study" = String, Path, description = "study id")),
-    responses((status = 201, description = "the new token; `token` is its secret, shown this once", body = CreatedToken)))]
+    responses((status = 403, description = "the token's role in the study is below admin (problem+json)", body = crate::error::Problem), (status = 201, description = "the new token; `token` is its secret, shown this once", body = CreatedToken)))]
 pub async fn create_for_study(
     State(st): State<AppState>,
     auth: Auth,
@@ -147,7 +147,7 @@ pub async fn create_for_study(
 /// of `limit`/`offset` as for every list.
 #[utoipa::path(get, path = "/api/v1/studies/{study}/tokens", operation_id = "tokens_list_for_study", tag = "tokens",
     params(("study" = String, Path, description = "study id"), PageQuery),
-    responses((status = 200, description = "the study's tokens (no secrets), a bare array paged by limit/offset", body = Vec<TokenView>)))]
+    responses((status = 403, description = "the token's role in the study is below admin (problem+json)", body = crate::error::Problem), (status = 200, description = "the study's tokens (no secrets), a bare array paged by limit/offset", body = Vec<TokenView>)))]
 pub async fn list_for_study(
     State(st): State<AppState>,
     auth: Auth,

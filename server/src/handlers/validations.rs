@@ -113,7 +113,7 @@ fn path_problem(e: PathError) -> ApiError {
 #[utoipa::path(post, path = "/api/v1/studies/{study}/reference-paths", operation_id = "validations_create_path", tag = "validations",
     request_body(content = Object, description = "a reference path JSON (docs/validation.md)", content_type = "application/json"),
     params(("study" = String, Path, description = "study id")),
-    responses((status = 201, description = "the stored reference path", body = ReferencePathView), (status = 422, description = "input not usable; `issues` says where and why (problem+json)", body = crate::error::Problem)))]
+    responses((status = 403, description = "the token's role in the study is below uploader (problem+json)", body = crate::error::Problem), (status = 201, description = "the stored reference path", body = ReferencePathView), (status = 422, description = "input not usable; `issues` says where and why (problem+json)", body = crate::error::Problem)))]
 pub async fn create_path(
     State(st): State<AppState>,
     auth: Auth,
@@ -259,7 +259,7 @@ fn view(v: ValidationRow, job: &Job) -> ApiResult<ValidationView> {
 /// the study does not have is 404, like every other id of another study.
 #[utoipa::path(post, path = "/api/v1/studies/{study}/validations", operation_id = "validations_create", tag = "validations", request_body = ValidationRequest,
     params(("study" = String, Path, description = "study id")),
-    responses((status = 201, description = "the new validation and its job", body = ValidationCreated), (status = 400, description = "bad request (problem+json)", body = crate::error::Problem),
+    responses((status = 403, description = "the token's role in the study is below uploader (problem+json)", body = crate::error::Problem), (status = 201, description = "the new validation and its job", body = ValidationCreated), (status = 400, description = "bad request (problem+json)", body = crate::error::Problem),
         (status = 404, description = "not found, or not visible to this token (problem+json)", body = crate::error::Problem)))]
 pub async fn create(
     State(st): State<AppState>,

@@ -11,12 +11,13 @@ use crate::storage::{BlobStore, LocalStore};
 use anyhow::Context;
 use axum::Router;
 use axum::extract::DefaultBodyLimit;
-use axum::http::{HeaderName, Method, Request, StatusCode, Uri};
+use axum::http::{HeaderName, HeaderValue, Method, Request, StatusCode, Uri, header};
 use axum::response::IntoResponse;
 use axum::routing::{get, patch, post};
 use std::sync::Arc;
 use std::time::Duration;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
+use tower_http::set_header::SetResponseHeaderLayer;
 use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 
@@ -206,10 +207,23 @@ pub fn router(state: AppState) -> Router {
     // empty bodies). The 405 fallback applies to the routes registered above.
     let mut app = uploads.merge(api).method_not_allowed_fallback(method_not_allowed);
     if cfg.web_dir.is_dir() {
-        let files = tower_http::services::ServeDir::new(&cfg.web_dir)
-            .append_index_html_on_directories(true)
-            .call_fallback_on_method_not_allowed(true)
-            .not_found_service(axum::handler::HandlerWithoutStateExt::into_service(not_found));
+        let files = tower::ServiceBuilder::new()
+            .layer(SetResponseHeaderLayer::overriding(
+                header::CONTENT_SECURITY_POLICY,
+                HeaderValue::from_static(DASHBOARD_CSP),
+            ))
+            // Revalidated (ETag, Last-Modified) rather than not stored: an upgrade's new files
+            // are seen at the next load.
+            .layer(SetResponseHeaderLayer::overriding(
+                header::CACHE_CONTROL,
+                HeaderValue::from_static("no-cache"),
+            ))
+            .service(
+                tower_http::services::ServeDir::new(&cfg.web_dir)
+                    .append_index_html_on_directories(true)
+                    .call_fallback_on_method_not_allowed(true)
+                    .not_found_service(axum::handler::HandlerWithoutStateExt::into_service(not_found)),
+            );
         app = app.fallback(move |req: Request<axum::body::Body>| {
             let files = files.clone();
             async move {
@@ -242,7 +256,39 @@ pub fn router(state: AppState) -> Router {
                 .on_response(tower_http::trace::DefaultOnResponse::new().level(tracing::Level::INFO)),
         )
         .layer(SetRequestIdLayer::new(request_id, MakeRequestUuid))
+        .layer(SetResponseHeaderLayer::overriding(
+            header::X_CONTENT_TYPE_OPTIONS,
+            HeaderValue::from_static("nosniff"),
+        ))
+        .layer(SetResponseHeaderLayer::overriding(
+            header::REFERRER_POLICY,
+            HeaderValue::from_static("no-referrer"),
+        ))
+        .layer(SetResponseHeaderLayer::overriding(
+            header::X_FRAME_OPTIONS,
+            HeaderValue::from_static("DENY"),
+        ))
+        // The dashboard's files set their own policy and caching (above); every other answer
+        // is the API's: nothing in it may load or frame anything, and nothing is stored.
+        .layer(SetResponseHeaderLayer::if_not_present(
+            header::CONTENT_SECURITY_POLICY,
+            HeaderValue::from_static(API_CSP),
+        ))
+        .layer(SetResponseHeaderLayer::if_not_present(
+            header::CACHE_CONTROL,
+            HeaderValue::from_static("no-store"),
+        ))
 }
+
+/// Content-Security-Policy of the dashboard's files: scripts, styles, data and images from the
+/// server itself only — no inline script, style element or attribute, no `eval` (the dashboard
+/// sets styles through the CSSOM, which the policy allows) — and no framing (clickjacking).
+/// `data:` images: the page's empty favicon.
+pub const DASHBOARD_CSP: &str = "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' data:; \
+     connect-src 'self'; font-src 'self'; base-uri 'none'; form-action 'self'; frame-ancestors 'none'";
+
+/// Content-Security-Policy of every other answer (JSON, CSV, problem documents).
+pub const API_CSP: &str = "default-src 'none'; frame-ancestors 'none'";
 
 /// Paths the dashboard's files never answer for.
 fn is_api_path(path: &str) -> bool {

@@ -798,4 +798,16 @@ describe('dashboard', () => {
       '422 PUT /api/v1/studies/S/participants/P/recordings',
     ]);
   });
+
+  // Last: the violation it provokes is logged as a console error.
+  test('the dashboard runs under its Content-Security-Policy: an injected inline script is refused', async () => {
+    const outcome = await page.evaluate(() => new Promise((resolve) => {
+      document.addEventListener('securitypolicyviolation', (e) => resolve({ refused: e.effectiveDirective, ran: window.__inlineRan === true }), { once: true });
+      const s = document.createElement('script');
+      s.textContent = 'window.__inlineRan = true';
+      document.body.append(s);
+      setTimeout(() => resolve({ refused: null, ran: window.__inlineRan === true }), 5000);
+    }));
+    assert.deepEqual(outcome, { refused: 'script-src-elem', ran: false });
+  });
 });

@@ -36,9 +36,9 @@ use utoipa::openapi::{Ref, RefOr};
         validations::create, validations::list, validations::get,
     ),
     // LevelRates is referenced only from a hand-written schema (the `schema_with` of
-    // AmbulationSummary's counts_per_walking_hour in rotometer-core), JobState only from a
-    // query parameter's `value_type` (not collected by utoipa).
-    components(schemas(crate::error::Problem, rotometer_core::ambulation::LevelRates, jobs::JobState))
+    // AmbulationSummary's counts_per_walking_hour in rotometer-core), JobState and GyroBias only
+    // from a `value_type` (not collected by utoipa).
+    components(schemas(crate::error::Problem, rotometer_core::ambulation::LevelRates, jobs::JobState, recordings::GyroBias))
 )]
 #[derive(Debug)]
 pub struct ApiDoc;

@@ -1,11 +1,13 @@
 //! The OpenAPI document against the real server, by schemathesis (PyPI; the version is pinned
 //! in `tests/schemathesis/requirements.txt`, installed into `tests/schemathesis/.venv` by
 //! `scripts/install-test-deps.sh`). It generates requests from `/api/openapi.json` — valid ones
-//! and, in its coverage phase, ones just outside what the document allows (a `limit` of 1001, a
-//! missing body, a wrong type) — and fails on any answer the document does not declare: a 5xx,
-//! a status an operation does not list, a media type it does not list (every error is
-//! `application/problem+json`), a body that does not fit the declared schema, a declared header
-//! that is missing (`WWW-Authenticate` on 401).
+//! and ones just outside what the document allows (a `limit` of 1001, a missing body, a wrong
+//! type, an undeclared method, no token) — and fails on any answer the document does not
+//! declare: a 5xx, a status an operation does not list, a media type it does not list (every
+//! error is `application/problem+json`), a body that does not fit the declared schema, a
+//! declared header that is missing (`WWW-Authenticate` on 401), a request outside the schema
+//! that is accepted, an operation declared as needing a token that answers without one, a 405
+//! without `Allow` (see [`CHECKS`]).
 //!
 //! The server is started with a study holding every kind of object (cohorts, participants, a
 //! device with a calibration profile, an analysed recording, a reference path and a
@@ -26,9 +28,16 @@ use std::time::{Duration, Instant};
 const SEED: u64 = 20_261_224;
 /// Cases per operation and phase (`--max-examples`): ~2 000 requests per run, ~15 s each here.
 const MAX_EXAMPLES: u32 = 25;
-/// What the answers are checked for.
+/// What the answers are checked for: every check of this schemathesis version but two.
+/// `positive_data_acceptance` (a request the schema allows must not be refused with 400/422)
+/// cannot hold here: an upload's body is any bytes by its schema, but only a readable
+/// recording is taken (422 otherwise), and ids in bodies must name existing objects (400).
+/// `object_level_authorization` needs a second identity's resources configured; tokens of
+/// another study are `server_access.rs`'s subject.
 const CHECKS: &str = "not_a_server_error,status_code_conformance,content_type_conformance,\
-                      response_schema_conformance,response_headers_conformance";
+                      response_schema_conformance,response_headers_conformance,negative_data_rejection,\
+                      missing_required_header,unsupported_method,allow_header_conformance,\
+                      ignored_auth,use_after_free,ensure_resource_availability";
 /// Share of generated path and query ids drawn from the study's real objects.
 const REAL_ID_PROBABILITY: f64 = 0.8;
 

@@ -25,18 +25,38 @@ pub struct AnalysisOptions {
     /// Device id (as registered in this study). Default: the device whose serial the file
     /// reports, if any.
     pub device: Option<String>,
-    /// `marg`, `imu`, `raw` or `mag`; default: MARG when the profile's magnetometer passed, else IMU.
+    /// `marg`, `imu`, `raw` or `mag` (any case); default: MARG when the profile's magnetometer
+    /// passed, else IMU.
+    #[param(pattern = "^([mM][aA][rR][gG]|[iI][mM][uU]|[rR][aA][wW]|[mM][aA][gG])$")]
+    #[schema(pattern = "^([mM][aA][rR][gG]|[iI][mM][uU]|[rR][aA][wW]|[mM][aA][gG])$")]
     pub method: Option<String>,
-    /// Madgwick gain; default the method's.
+    /// Madgwick gain (rad/s, > 0); default the method's.
+    #[param(exclusive_minimum = 0)]
+    #[schema(exclusive_minimum = 0)]
     pub beta: Option<f64>,
     /// `auto` or signed axes (`-z,y,x`); default the device's mounting.
     pub mounting: Option<String>,
     /// `auto`, `track` or `off`; default auto (off for the `raw` method).
+    #[param(value_type = Option<GyroBias>)]
+    #[schema(value_type = Option<GyroBias>)]
     pub gyro_bias: Option<String>,
-    /// `on` (default): count turns only inside detected walking segments; `off`: over all data.
+    /// `on` (default): count turns only inside detected walking segments; `off`: over all data
+    /// (any case).
+    #[param(pattern = "^\\s*([oO][nN]|[oO][fF][fF])\\s*$")]
+    #[schema(pattern = "^\\s*([oO][nN]|[oO][fF][fF])\\s*$")]
     pub ambulation: Option<String>,
     /// File name to record (uploads; default none).
     pub file_name: Option<String>,
+}
+
+/// The values of `gyro_bias` (its schema only; [`build_config`] reads the text).
+#[derive(Debug, utoipa::ToSchema)]
+#[schema(rename_all = "lowercase")]
+#[allow(dead_code)]
+pub enum GyroBias {
+    Auto,
+    Track,
+    Off,
 }
 
 /// The analysis configuration a job stores (without the profile, which is chosen at run time).

@@ -120,7 +120,7 @@ pub fn router(state: AppState) -> Router {
     let api = Router::new()
         .route("/api/v1/me", get(tokens::me))
         .route("/api/v1/tokens", post(tokens::create))
-        .route("/api/v1/tokens/{token}", axum::routing::delete(tokens::revoke))
+        .route("/api/v1/tokens/{token_id}", axum::routing::delete(tokens::revoke))
         .route("/api/v1/studies", get(studies::list).post(studies::create))
         .route("/api/v1/studies/{study}", get(studies::get).patch(studies::update))
         .route("/api/v1/studies/{study}/audit", get(studies::audit))

@@ -9,14 +9,14 @@ use utoipa::openapi::content::ContentBuilder;
 use utoipa::openapi::header::HeaderBuilder;
 use utoipa::openapi::path::{Operation, ParameterIn};
 use utoipa::openapi::response::{Response, ResponseBuilder};
-use utoipa::openapi::schema::{ObjectBuilder, Type};
+use utoipa::openapi::schema::{AllOfBuilder, ObjectBuilder, Type};
 use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
 use utoipa::openapi::{Ref, RefOr};
 
 #[derive(OpenApi)]
 #[openapi(
     info(title = "rotometer study server", description = "Studies, devices, calibrations, recordings, durable analysis jobs, laterality summaries and validations on a known path. Errors are application/problem+json."),
-    modifiers(&BearerAuth, &ErrorAnswers),
+    modifiers(&BearerAuth, &ErrorAnswers, &RequiredOnCreate),
     security(("bearer" = [])),
     paths(
         health::healthz, document,
@@ -175,6 +175,45 @@ fn add_error_answers(op: &mut Operation) {
             "500",
             problem("internal error; the details are in the server log, with the request id (problem+json)").build(),
         );
+    }
+}
+
+/// Fields a create operation requires (the handlers' `required(…)`: present and not blank)
+/// although its body type is shared with the update, where they are optional. The document
+/// adds `required` and `minLength: 1` to the create's body (`allOf` the shared schema);
+/// schemathesis' `negative_data_rejection` holds the server to it.
+const REQUIRED_ON_CREATE: [(&str, &str); 5] = [
+    ("studies_create", "name"),
+    ("cohorts_create", "name"),
+    ("participants_create", "code"),
+    ("devices_create", "serial"),
+    ("validations_create", "reference_path_id"),
+];
+
+#[derive(Debug)]
+struct RequiredOnCreate;
+
+impl utoipa::Modify for RequiredOnCreate {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        for item in openapi.paths.paths.values_mut() {
+            let Some(op) = item.post.as_mut() else { continue };
+            let id = op.operation_id.as_deref().unwrap_or_default();
+            let Some(&(_, field)) = REQUIRED_ON_CREATE.iter().find(|(op, _)| *op == id) else {
+                continue;
+            };
+            let Some(RefOr::T(body)) = op.request_body.as_mut() else {
+                continue;
+            };
+            let Some(RefOr::T(json)) = body.content.get_mut("application/json") else {
+                continue;
+            };
+            let Some(shared) = json.schema.take() else { continue };
+            let required = ObjectBuilder::new().required(field).property(
+                field,
+                ObjectBuilder::new().schema_type(Type::String).min_length(Some(1)),
+            );
+            json.schema = Some(AllOfBuilder::new().item(shared).item(required).into());
+        }
     }
 }
 
@@ -396,6 +435,31 @@ mod tests {
             }
         }
         assert!(limits > 20, "only {limits} paging parameters");
+        // Fields required on create only: in the shared body schema, and required by the create.
+        for (op_id, field) in super::REQUIRED_ON_CREATE {
+            let op = doc["paths"]
+                .as_object()
+                .unwrap()
+                .values()
+                .find_map(|item| item.get("post").filter(|op| op["operationId"] == op_id))
+                .unwrap_or_else(|| panic!("no POST {op_id}"));
+            let parts = op["requestBody"]["content"]["application/json"]["schema"]["allOf"]
+                .as_array()
+                .unwrap_or_else(|| panic!("{op_id}: no allOf body: {op}"));
+            let shared = rotometer_e2e::openapi_check::resolve(&doc, &parts[0]);
+            if !shared["properties"][field].is_object() {
+                problems.push(format!("{op_id}: the body has no field {field}"));
+            }
+            if parts[1]["required"] != serde_json::json!([field]) {
+                problems.push(format!("{op_id}: {field} not required"));
+            }
+        }
+        let recordings = &doc["components"]["schemas"]["ValidationRequest"]["properties"]["recordings"];
+        assert_eq!(
+            recordings["maxItems"],
+            crate::handlers::validations::MAX_VALIDATION_RECORDINGS,
+            "{recordings}"
+        );
         assert!(
             problems.is_empty(),
             "{} problems:\n{}",

@@ -157,7 +157,7 @@ fn config(ids: &Ids) -> String {
         ("path.job", "job"),
         ("path.reference_path", "reference_path"),
         ("path.validation", "validation"),
-        ("path.token", "token"),
+        ("path.token_id", "token"),
         ("query.device", "device"),
         ("query.participant", "participant"),
         ("query.cohort", "cohort"),

@@ -169,8 +169,8 @@ pub async fn list_for_study(
 
 /// Revokes a token. Server admins may revoke any; a study admin may revoke tokens whose roles
 /// are all in studies they administer.
-#[utoipa::path(delete, path = "/api/v1/tokens/{token}", operation_id = "tokens_revoke", tag = "tokens",
-    params(("token" = String, Path, description = "token id")),
+#[utoipa::path(delete, path = "/api/v1/tokens/{token_id}", operation_id = "tokens_revoke", tag = "tokens",
+    params(("token_id" = String, Path, description = "the token's id (`id`, not the secret `token`)")),
     responses((status = 204, description = "revoked"), (status = 404, description = "not found, or not visible to this token (problem+json)", body = crate::error::Problem)))]
 pub async fn revoke(State(st): State<AppState>, auth: Auth, Path(id): Path<String>) -> ApiResult<StatusCode> {
     let t = db::tokens::get(&st.pool, &id)

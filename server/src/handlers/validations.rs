@@ -188,6 +188,7 @@ pub struct ValidationRequest {
     pub reference_path_id: Option<String>,
     /// Recording ids of this study, in the report's order (at most 100, no repeats).
     #[serde(default)]
+    #[schema(required = true, min_items = 1, max_items = 100)]
     pub recordings: Vec<String>,
     /// `marg`, `imu`, `mag`, `raw`; default marg,imu,mag,raw when every recording has a
     /// magnetometer, else imu,raw.

@@ -567,6 +567,11 @@ mod tests {
                 name: "patients".into(),
                 summary: stats::cohort_summary(parts).unwrap(),
                 participant_summaries: parts.iter().map(|s| view(s, Some("c"))).collect(),
+                filter: crate::handlers::groups::GroupFilter {
+                    handedness: Some("left".into()),
+                    attribute: Some("onset:left".into()),
+                    ..Default::default()
+                },
             };
             assert_fits(&doc, "get", "/api/v1/studies/{study}/cohorts/{cohort}/summary", &cohort);
         }
@@ -576,9 +581,22 @@ mod tests {
             "the test covers the CIs: {ci}"
         );
         for (x, y) in [(&a, &b), (&a, &Vec::new())] {
+            let group = |value: &str| crate::handlers::summaries::GroupDefinition {
+                cohort_id: Some("a".into()),
+                by: Some("handedness".into()),
+                value: Some(value.into()),
+                filter: Default::default(),
+            };
             let compare = ComparisonView {
                 cohort_a: "a".into(),
                 cohort_b: "b".into(),
+                group_a: group("left"),
+                group_b: crate::handlers::summaries::GroupDefinition {
+                    cohort_id: None,
+                    by: None,
+                    value: None,
+                    filter: Default::default(),
+                },
                 comparison: stats::compare_cohorts(x, y).unwrap(),
             };
             assert_fits(&doc, "get", "/api/v1/studies/{study}/compare", &compare);

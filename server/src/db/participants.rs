@@ -16,6 +16,14 @@ pub struct Participant {
     pub age_band: Option<String>,
     pub notes: Option<String>,
     pub created_at: String,
+    /// Diagnosis as the study names it (`PD`, `schizophrenia`, `control` …).
+    pub diagnosis: Option<String>,
+    /// Side of onset or of the lesion: `left`, `right` or `none`.
+    pub affected_side: Option<String>,
+    /// Free attributes the study groups by: a JSON object of strings, numbers and booleans.
+    #[sqlx(json(nullable))]
+    #[schema(value_type = Option<Object>)]
+    pub attributes: Option<serde_json::Value>,
 }
 
 /// The writable fields of a participant (create and update).
@@ -28,6 +36,13 @@ pub struct ParticipantFields {
     pub sex: Option<String>,
     pub age_band: Option<String>,
     pub notes: Option<String>,
+    pub diagnosis: Option<String>,
+    /// `left`, `right` or `none`.
+    pub affected_side: Option<String>,
+    /// A JSON object of strings, numbers and booleans (`{"onset_years": 3, "medicated": true}`);
+    /// on update it replaces the whole object (`{}` clears it).
+    #[schema(value_type = Option<Object>)]
+    pub attributes: Option<serde_json::Value>,
 }
 
 pub async fn insert(
@@ -37,8 +52,8 @@ pub async fn insert(
     f: &ParticipantFields,
 ) -> sqlx::Result<Participant> {
     sqlx::query_as(
-        "INSERT INTO participants (id, study_id, code, cohort_id, handedness, sex, age_band, notes, created_at) \
-         VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING *",
+        "INSERT INTO participants (id, study_id, code, cohort_id, handedness, sex, age_band, notes, created_at, \
+         diagnosis, affected_side, attributes) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING *",
     )
     .bind(new_id("pa"))
     .bind(study_id)
@@ -49,6 +64,9 @@ pub async fn insert(
     .bind(&f.age_band)
     .bind(&f.notes)
     .bind(now_text())
+    .bind(&f.diagnosis)
+    .bind(&f.affected_side)
+    .bind(f.attributes.as_ref().map(|a| a.to_string()))
     .fetch_one(ex)
     .await
 }
@@ -93,7 +111,9 @@ pub async fn update(
         "UPDATE participants SET code = COALESCE(?, code), \
          cohort_id = CASE WHEN ? THEN NULL ELSE COALESCE(?, cohort_id) END, \
          handedness = COALESCE(?, handedness), sex = COALESCE(?, sex), \
-         age_band = COALESCE(?, age_band), notes = COALESCE(?, notes) \
+         age_band = COALESCE(?, age_band), notes = COALESCE(?, notes), \
+         diagnosis = COALESCE(?, diagnosis), affected_side = COALESCE(?, affected_side), \
+         attributes = COALESCE(?, attributes) \
          WHERE id = ? AND study_id = ? RETURNING *",
     )
     .bind(&f.code)
@@ -103,6 +123,9 @@ pub async fn update(
     .bind(&f.sex)
     .bind(&f.age_band)
     .bind(&f.notes)
+    .bind(&f.diagnosis)
+    .bind(&f.affected_side)
+    .bind(f.attributes.as_ref().map(|a| a.to_string()))
     .bind(id)
     .bind(study_id)
     .fetch_optional(ex)
@@ -122,6 +145,14 @@ pub async fn delete(ex: impl SqliteExecutor<'_>, study_id: &str, id: &str) -> sq
 /// `(id, code)` of every participant of a study (the confusable-code check on create/update).
 pub async fn codes(ex: impl SqliteExecutor<'_>, study_id: &str) -> sqlx::Result<Vec<(String, String)>> {
     sqlx::query_as("SELECT id, code FROM participants WHERE study_id = ?")
+        .bind(study_id)
+        .fetch_all(ex)
+        .await
+}
+
+/// Every participant of a study (group filters of the summaries).
+pub async fn all(ex: impl SqliteExecutor<'_>, study_id: &str) -> sqlx::Result<Vec<Participant>> {
+    sqlx::query_as("SELECT * FROM participants WHERE study_id = ?")
         .bind(study_id)
         .fetch_all(ex)
         .await

@@ -5,6 +5,7 @@ pub mod calibrations;
 pub mod cohorts;
 pub mod devices;
 pub mod exports;
+pub mod groups;
 pub mod health;
 pub mod jobs;
 pub mod participants;

@@ -37,12 +37,93 @@ fn check_fields(body: &mut ParticipantFields) -> ApiResult<()> {
             format!("'{h}' is not one of {}", HANDEDNESS.join(", ")),
         ));
     }
-    for (field, value) in [("sex", &mut body.sex), ("age_band", &mut body.age_band)] {
+    for (field, value, max) in [
+        ("sex", &mut body.sex, 64),
+        ("age_band", &mut body.age_band, 64),
+        ("diagnosis", &mut body.diagnosis, 200),
+    ] {
         if let Some(v) = value.as_deref() {
-            *value = Some(crate::names::normalize(field, v, crate::names::Spaces::Inner, 64)?);
+            *value = Some(crate::names::normalize(field, v, crate::names::Spaces::Inner, max)?);
         }
     }
+    if let Some(side) = body.affected_side.as_deref()
+        && !AFFECTED_SIDES.contains(&side)
+    {
+        return Err(ApiError::invalid_value(
+            "affected_side",
+            format!("'{side}' is not one of {}", AFFECTED_SIDES.join(", ")),
+        ));
+    }
+    if let Some(a) = body.attributes.take() {
+        body.attributes = Some(check_attributes(a)?);
+    }
     Ok(())
+}
+
+/// Side of onset or lesion, as `/compare` groups by it.
+pub const AFFECTED_SIDES: [&str; 3] = ["left", "right", "none"];
+/// At most this many free attributes per participant.
+pub const MAX_ATTRIBUTES: usize = 32;
+
+/// Free attributes: a JSON object whose keys are identifiers (`onset_years`; letters, digits,
+/// `_`, at most 64, starting with a letter: they become filter names, `attr.onset_years=3`) and
+/// whose values are strings (checked like names), finite numbers or booleans — nothing nested,
+/// so that every value can be compared and exported as one CSV cell.
+fn check_attributes(a: serde_json::Value) -> ApiResult<serde_json::Value> {
+    let serde_json::Value::Object(map) = a else {
+        return Err(ApiError::invalid_value(
+            "attributes",
+            "must be a JSON object of strings, numbers and booleans".into(),
+        ));
+    };
+    if map.len() > MAX_ATTRIBUTES {
+        return Err(ApiError::invalid_value(
+            "attributes",
+            format!("{} keys; at most {MAX_ATTRIBUTES}", map.len()),
+        ));
+    }
+    let mut out = serde_json::Map::new();
+    for (key, value) in map {
+        if !is_attribute_key(&key) {
+            return Err(ApiError::invalid_value(
+                "attributes",
+                format!(
+                    "key '{}' is not an identifier (letters, digits and _, starting with a letter, at most 64)",
+                    key.chars().take(64).collect::<String>()
+                ),
+            ));
+        }
+        let field = format!("attributes.{key}");
+        let value = match value {
+            serde_json::Value::String(v) => {
+                serde_json::Value::String(crate::names::normalize(&field, &v, crate::names::Spaces::Inner, 200)?)
+            }
+            v @ (serde_json::Value::Bool(_) | serde_json::Value::Number(_)) => v,
+            other => {
+                return Err(ApiError::invalid_value(
+                    &field,
+                    format!(
+                        "{} is not a string, number or boolean",
+                        match other {
+                            serde_json::Value::Null => "null",
+                            serde_json::Value::Array(_) => "an array",
+                            _ => "an object",
+                        }
+                    ),
+                ));
+            }
+        };
+        out.insert(key, value);
+    }
+    Ok(serde_json::Value::Object(out))
+}
+
+/// Whether `key` may name an attribute (and so a filter).
+pub fn is_attribute_key(key: &str) -> bool {
+    let mut chars = key.chars();
+    key.len() <= 64
+        && chars.next().is_some_and(|c| c.is_ascii_alphabetic())
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
 /// 409 when `code` looks like another participant's code in the study (`P1` / `Р1`), naming it;

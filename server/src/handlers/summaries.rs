@@ -1,6 +1,7 @@
 //! Laterality summaries (ALGORITHM.md §7), computed from the stored results by
 //! `rotometer_core::stats` — the server does no statistics of its own.
 
+use super::groups::GroupFilter;
 use super::study_for;
 use crate::app::AppState;
 use crate::auth::{Auth, Role};
@@ -76,10 +77,24 @@ async fn participant_summaries(
     study: &str,
     cohort: Option<&str>,
     participant: Option<&str>,
+    filter: &GroupFilter,
 ) -> ApiResult<Vec<ParticipantSummaryView>> {
     let rows = db::summaries::participant_levels(&st.pool, study, cohort, participant).await?;
+    let admitted: Option<std::collections::HashSet<String>> = if filter.is_empty() {
+        None
+    } else {
+        Some(
+            db::participants::all(&st.pool, study)
+                .await?
+                .into_iter()
+                .filter(|p| filter.admits(p))
+                .map(|p| p.id)
+                .collect(),
+        )
+    };
     group(rows)
         .into_iter()
+        .filter(|p| admitted.as_ref().is_none_or(|a| a.contains(&p.participant_id)))
         .map(|p| {
             let summary = stats::pooled_participant_summary(p.recordings, p.walking_s, &p.levels).map_err(stats_err)?;
             Ok(ParticipantSummaryView {
@@ -107,7 +122,7 @@ pub async fn participant(
     let row = db::participants::get(&st.pool, &study, &p)
         .await?
         .ok_or_else(|| ApiError::not_found(format_args!("participant '{p}'")))?;
-    let mut v = participant_summaries(&st, &study, None, Some(&p)).await?;
+    let mut v = participant_summaries(&st, &study, None, Some(&p), &GroupFilter::default()).await?;
     match v.pop() {
         Some(s) => Ok(Json(s)),
         None => Ok(Json(ParticipantSummaryView {
@@ -128,21 +143,25 @@ pub struct CohortSummaryView {
     #[serde(flatten)]
     pub summary: CohortSummary,
     pub participant_summaries: Vec<ParticipantSummaryView>,
+    /// The participant filters applied (none: every participant of the cohort).
+    pub filter: GroupFilter,
 }
 
 #[utoipa::path(get, path = "/api/v1/studies/{study}/cohorts/{cohort}/summary", operation_id = "summaries_cohort", tag = "summaries",
-    params(("study" = String, Path, description = "study id"), ("cohort" = String, Path, description = "cohort id")),
-    responses((status = 200, description = "the cohort's laterality summary", body = CohortSummaryView)))]
+    params(("study" = String, Path, description = "study id"), ("cohort" = String, Path, description = "cohort id"), GroupFilter),
+    responses((status = 200, description = "the cohort's laterality summary (of the participants that pass the filters)", body = CohortSummaryView)))]
 pub async fn cohort(
     State(st): State<AppState>,
     auth: Auth,
     Path((study, c)): Path<(String, String)>,
+    Query(filter): Query<GroupFilter>,
 ) -> ApiResult<Json<CohortSummaryView>> {
     study_for(&st, &auth, &study, Role::Viewer).await?;
+    filter.check()?;
     let cohort = db::cohorts::get(&st.pool, &study, &c)
         .await?
         .ok_or_else(|| ApiError::not_found(format_args!("cohort '{c}'")))?;
-    let parts = participant_summaries(&st, &study, Some(&c), None).await?;
+    let parts = participant_summaries(&st, &study, Some(&c), None, &filter).await?;
     let sums: Vec<ParticipantSummary> = parts.iter().map(|p| p.summary.clone()).collect();
     let summary = stats::cohort_summary(&sums).map_err(stats_err)?;
     Ok(Json(CohortSummaryView {
@@ -150,31 +169,67 @@ pub async fn cohort(
         name: cohort.name,
         summary,
         participant_summaries: parts,
+        filter,
     }))
 }
 
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[into_params(parameter_in = Query)]
 pub struct CompareQuery {
-    /// Cohort A id.
-    pub a: String,
-    /// Cohort B id.
-    pub b: String,
+    /// Cohort of group A (absent: every participant of the study).
+    pub a: Option<String>,
+    /// Cohort of group B (absent: every participant of the study).
+    pub b: Option<String>,
+    /// Split by a participant field (`handedness`, `sex`, `age_band`, `diagnosis`,
+    /// `affected_side` or `attr.KEY`): group A takes `a_value`, group B `b_value`.
+    pub by: Option<String>,
+    pub a_value: Option<String>,
+    pub b_value: Option<String>,
+    /// Filters that both groups must pass, as for the cohort summary.
+    pub handedness: Option<String>,
+    pub sex: Option<String>,
+    pub age_band: Option<String>,
+    pub diagnosis: Option<String>,
+    pub affected_side: Option<String>,
+    /// `KEY:VALUE` of a free attribute.
+    pub attribute: Option<String>,
 }
 
-/// Comparison of two cohorts per level.
+/// What one side of a comparison takes.
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct GroupDefinition {
+    /// Its cohort, or `null` for every participant of the study.
+    #[schema(required = true)]
+    pub cohort_id: Option<String>,
+    /// The field split by, and this group's value of it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub by: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub value: Option<String>,
+    /// Filters both groups pass.
+    pub filter: GroupFilter,
+}
+
+/// Comparison of two groups per level.
 #[derive(Debug, Serialize, utoipa::ToSchema)]
 pub struct ComparisonView {
+    /// Group A's cohort id (`all` when the group is not one cohort).
     pub cohort_a: String,
+    /// Group B's cohort id (`all` when the group is not one cohort).
     pub cohort_b: String,
+    pub group_a: GroupDefinition,
+    pub group_b: GroupDefinition,
     /// participants_a, participants_b, levels (`rotometer_core::stats::CohortComparison`).
     #[serde(flatten)]
     pub comparison: CohortComparison,
 }
 
-/// Wilcoxon rank-sum (Mann–Whitney U) test of the LIs of cohort `a` against cohort `b`, per level.
+/// Wilcoxon rank-sum (Mann–Whitney U) test of the LIs of group A against group B, per level.
+/// A group is a cohort (`a`, `b`), optionally narrowed by filters both pass and split by one
+/// participant field (`by` with `a_value`, `b_value`): left- against right-handed controls are
+/// `a=CONTROLS&b=CONTROLS&by=handedness&a_value=left&b_value=right`.
 #[utoipa::path(get, path = "/api/v1/studies/{study}/compare", operation_id = "summaries_compare", tag = "summaries", params(("study" = String, Path, description = "study id"), CompareQuery),
-    responses((status = 200, description = "the comparison of the two cohorts", body = ComparisonView)))]
+    responses((status = 200, description = "the comparison of the two groups", body = ComparisonView)))]
 pub async fn compare(
     State(st): State<AppState>,
     auth: Auth,
@@ -182,30 +237,78 @@ pub async fn compare(
     Query(q): Query<CompareQuery>,
 ) -> ApiResult<Json<ComparisonView>> {
     study_for(&st, &auth, &study, Role::Viewer).await?;
-    for c in [&q.a, &q.b] {
+    let filter = GroupFilter {
+        handedness: q.handedness.clone(),
+        sex: q.sex.clone(),
+        age_band: q.age_band.clone(),
+        diagnosis: q.diagnosis.clone(),
+        affected_side: q.affected_side.clone(),
+        attribute: q.attribute.clone(),
+    };
+    filter.check()?;
+    match (&q.by, &q.a_value, &q.b_value) {
+        (Some(by), Some(_), Some(_)) => super::groups::check_by(by)?,
+        (None, None, None) => {
+            if q.a.is_none() && q.b.is_none() {
+                return Err(ApiError::bad_request(
+                    "say what to compare: cohorts a and b, and/or by with a_value and b_value",
+                ));
+            }
+        }
+        _ => return Err(ApiError::bad_request("by, a_value and b_value go together")),
+    }
+    for c in [&q.a, &q.b].into_iter().flatten() {
         if db::cohorts::get(&st.pool, &study, c).await?.is_none() {
             return Err(ApiError::not_found(format_args!("cohort '{c}'")));
         }
     }
-    let a: Vec<ParticipantSummary> = participant_summaries(&st, &study, Some(&q.a), None)
-        .await?
-        .into_iter()
-        .map(|p| p.summary)
-        .collect();
-    let b: Vec<ParticipantSummary> = participant_summaries(&st, &study, Some(&q.b), None)
-        .await?
-        .into_iter()
-        .map(|p| p.summary)
-        .collect();
-    let comparison = stats::compare_cohorts(&a, &b).map_err(stats_err)?;
+    let people: std::collections::HashMap<String, db::participants::Participant> = if q.by.is_some() {
+        db::participants::all(&st.pool, &study)
+            .await?
+            .into_iter()
+            .map(|p| (p.id.clone(), p))
+            .collect()
+    } else {
+        Default::default()
+    };
+    let side = |cohort: &Option<String>, value: &Option<String>| GroupDefinition {
+        cohort_id: cohort.clone(),
+        by: q.by.clone(),
+        value: value.clone(),
+        filter: filter.clone(),
+    };
+    let (group_a, group_b) = (side(&q.a, &q.a_value), side(&q.b, &q.b_value));
+    let mut sides = Vec::new();
+    for g in [&group_a, &group_b] {
+        let parts = participant_summaries(&st, &study, g.cohort_id.as_deref(), None, &filter).await?;
+        sides.push(
+            parts
+                .into_iter()
+                .filter(|p| match (&g.by, &g.value) {
+                    (Some(by), Some(v)) => {
+                        people
+                            .get(&p.participant_id)
+                            .and_then(|person| super::groups::value_of(person, by))
+                            .as_deref()
+                            == Some(v.as_str())
+                    }
+                    _ => true,
+                })
+                .map(|p| p.summary)
+                .collect::<Vec<ParticipantSummary>>(),
+        );
+    }
+    let comparison = stats::compare_cohorts(&sides[0], &sides[1]).map_err(stats_err)?;
     Ok(Json(ComparisonView {
-        cohort_a: q.a,
-        cohort_b: q.b,
+        cohort_a: q.a.clone().unwrap_or_else(|| "all".into()),
+        cohort_b: q.b.clone().unwrap_or_else(|| "all".into()),
+        group_a,
+        group_b,
         comparison,
     }))
 }
 
 /// Every participant's summary in the study (for the summary export).
 pub async fn all_participants(st: &AppState, study: &str) -> ApiResult<Vec<ParticipantSummaryView>> {
-    participant_summaries(st, study, None, None).await
+    participant_summaries(st, study, None, None, &GroupFilter::default()).await
 }

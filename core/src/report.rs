@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 pub const ALGORITHM_VERSION: &str = concat!("rotometer-core ", env!("CARGO_PKG_VERSION"), " / pipeline 1");
 
 /// The `rotometer analyze --json` document.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct AnalysisReport {
     pub input: InputSummary,
@@ -66,7 +66,7 @@ pub struct Gap {
 }
 
 /// The report's `method`: how the heading was computed and the turns counted.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct MethodSummary {
     /// "marg", "imu", "raw" or "mag".
@@ -103,7 +103,7 @@ pub struct CalibrationUsed {
 }
 
 /// The gyroscope offset removed.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[cfg_attr(feature = "utoipa", derive(utoipa::ToSchema))]
 pub struct GyroBiasSummary {
     /// "auto", "track" or "off".

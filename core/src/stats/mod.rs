@@ -22,12 +22,14 @@
 //! statrs has no Wilcoxon signed-rank test and no binomial test; those are written here.
 
 pub mod binomial;
+pub mod bouts;
 pub mod clustered;
 pub mod descriptive;
 pub mod laterality;
 pub mod mann_whitney;
 pub mod random_effects;
 pub mod reliability;
+pub mod uncertainty;
 pub mod wilcoxon;
 
 pub use binomial::binomial_test_two_sided;

@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 /// 97.5 % quantiles to be stable to about ±0.01 in LI.
 pub const DEFAULT_RESAMPLES: u32 = 2000;
 /// Seed of [`cluster_bootstrap_li`] unless told otherwise (the paper's year and issue).
-pub const DEFAULT_SEED: u64 = 2015_47_04;
+pub const DEFAULT_SEED: u64 = 20_154_704;
 
 /// The turns of one walking bout at one level, and the day the bout started on (any integer
 /// that is equal for bouts of the same day: a day number, a session number).

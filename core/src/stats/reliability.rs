@@ -65,7 +65,7 @@ pub fn icc(rows: &[Vec<f64>]) -> Result<Option<IccResult>, StatsError> {
     let ss_err = ss_total - ss_rows - ss_cols;
     let (df1, dfc, dfe) = (nf - 1.0, kf - 1.0, (nf - 1.0) * (kf - 1.0));
     let (msr, msc, mse) = (ss_rows / df1, ss_cols / dfc, ss_err / dfe);
-    if !(mse > 0.0) {
+    if mse.is_nan() || mse <= 0.0 {
         return Ok(None);
     }
     let icc2 = (msr - mse) / (msr + (kf - 1.0) * mse + kf * (msc - mse) / nf);

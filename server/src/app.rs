@@ -66,6 +66,13 @@ impl AppState {
                 "normalised the start times of recordings stored before start_utc existed"
             );
         }
+        let bouts = crate::db::results::fill_bouts(&pool).await?;
+        if bouts > 0 {
+            tracing::info!(
+                results = bouts,
+                "filled the bout, day and half rows of results stored before they existed"
+            );
+        }
         let cpu = crate::config::cores();
         let state = Self {
             pool,

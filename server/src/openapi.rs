@@ -547,11 +547,64 @@ mod tests {
             code: "P001".into(),
             cohort_id: cohort.map(str::to_string),
             summary: s.clone(),
+            uncertainty: None,
         };
+        // Bouts over three days (one without enough walking), one level without turns: every
+        // optional statistic present somewhere and absent somewhere.
+        use stats::bouts::{BoutRow, DayRow, HalfRow};
+        let lr = |left, right| LeftRight { left, right };
+        let bouts: Vec<BoutRow> = (0..12)
+            .flat_map(|i: u64| {
+                [(90, lr(i % 3, (i * 5) % 4)), (360, lr(0, 0))].map(|(level_deg, counts)| BoutRow {
+                    seq: i as usize,
+                    day: format!("2024-05-0{}", 1 + i / 4),
+                    start_s: i as f64 * 100.0,
+                    end_s: i as f64 * 100.0 + 60.0,
+                    level_deg,
+                    counts,
+                })
+            })
+            .collect();
+        let days: Vec<DayRow> = (1..=3)
+            .map(|d| DayRow {
+                day: format!("2024-05-0{d}"),
+                walking_s: if d == 3 { 100.0 } else { 2000.0 },
+                level_deg: 90,
+                counts: lr(d, 4),
+            })
+            .collect();
+        let halves = [true, false].map(|odd| HalfRow {
+            odd,
+            level_deg: 90,
+            counts: lr(3, if odd { 5 } else { 2 }),
+        });
+        let uncertainty = stats::uncertainty::participant_uncertainty(&bouts, &days, &halves, 900.0, 200, 1);
+        assert!(uncertainty.levels[0].li_ci_bootstrap.is_some() && uncertainty.levels[1].li_ci_bootstrap.is_none());
         let p = "/api/v1/studies/{study}/participants/{participant}/summary";
         for (s, cohort) in [(&a[0], Some("c")), (&b[0], None)] {
             assert_fits(&doc, "get", p, &view(s, cohort));
+            let with = ParticipantSummaryView {
+                uncertainty: Some(uncertainty.clone()),
+                ..view(s, cohort)
+            };
+            assert_fits(&doc, "get", p, &with);
         }
+        let cohort_rows: Vec<stats::uncertainty::ParticipantRows> = (0..5u64)
+            .map(|i| stats::uncertainty::ParticipantRows {
+                days: (1..=3)
+                    .map(|d| DayRow {
+                        day: format!("2024-05-0{d}"),
+                        walking_s: 2000.0,
+                        level_deg: 90,
+                        counts: lr(i + d, 5),
+                    })
+                    .collect(),
+                halves: halves.to_vec(),
+                pooled: [(90, lr(i + 3, 9)), (360, lr(0, 0))].into_iter().collect(),
+            })
+            .collect();
+        let reliability = stats::uncertainty::cohort_reliability(&cohort_rows, 900.0);
+        assert!(reliability.levels[0].icc_days.is_some() && reliability.levels[1].random_effects.is_none());
         assert_fits(&doc, "get", p, &view(&stats::participant_summary(&[]).unwrap(), None));
         // The check itself sees an undeclared key, a missing one and a wrong type, nested too.
         let mut bad = serde_json::to_value(view(&a[0], None)).unwrap();
@@ -572,6 +625,7 @@ mod tests {
                     attribute: Some("onset:left".into()),
                     ..Default::default()
                 },
+                reliability: reliability.clone(),
             };
             assert_fits(&doc, "get", "/api/v1/studies/{study}/cohorts/{cohort}/summary", &cohort);
         }

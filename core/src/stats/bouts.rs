@@ -13,7 +13,7 @@ use crate::report::AnalysisReport;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// The day key of a recording without a start time: one session of its own.
+/// The day key of a recording without a start time when no session key is given.
 pub const NO_DAY: &str = "recording";
 
 /// One bout's turns at one level.
@@ -56,8 +56,9 @@ pub struct BoutTable {
 
 impl BoutTable {
     /// Splits a report's turns by bout. `start_utc` is the recording's start as an RFC 3339
-    /// instant (the server's normalised `start_utc`), if known.
-    pub fn from_report(report: &AnalysisReport, start_utc: Option<&str>) -> Self {
+    /// instant (the server's normalised `start_utc`), if known; without it every bout's day is
+    /// `session`, the key that makes the recording one session of its own.
+    pub fn from_report(report: &AnalysisReport, start_utc: Option<&str>, session: &str) -> Self {
         let start: Option<jiff::Timestamp> = start_utc.and_then(|s| s.parse().ok());
         let levels: Vec<u32> = report.counts.keys().filter_map(|k| k.parse().ok()).collect();
         let mut segments: Vec<(usize, f64, f64)> = report
@@ -90,9 +91,9 @@ impl BoutTable {
                     let whole = offset_s.floor();
                     ts.checked_add(jiff::SignedDuration::from_secs(whole as i64))
                         .map(|t| t.strftime("%Y-%m-%d").to_string())
-                        .unwrap_or_else(|_| NO_DAY.to_string())
+                        .unwrap_or_else(|_| session.to_string())
                 }
-                None => NO_DAY.to_string(),
+                None => session.to_string(),
             }
         };
         let mut table = BoutTable::default();
@@ -178,7 +179,7 @@ mod tests {
                 (150.0, Left),
             ],
         );
-        let t = BoutTable::from_report(&r, Some("2024-05-01T23:00:00Z"));
+        let t = BoutTable::from_report(&r, Some("2024-05-01T23:00:00Z"), NO_DAY);
         let at90: Vec<_> = t.bouts.iter().filter(|b| b.level_deg == 90).collect();
         assert_eq!(at90.len(), 3);
         assert_eq!((at90[0].counts.left, at90[0].counts.right), (1, 1));
@@ -193,7 +194,7 @@ mod tests {
         let odd = t.halves.iter().find(|h| h.odd && h.level_deg == 90).unwrap();
         assert_eq!((odd.counts.left, odd.counts.right), (1, 2), "bouts 1 and 3");
         // Without a start time the recording is one session; every level of the counts has rows.
-        let t = BoutTable::from_report(&r, None);
+        let t = BoutTable::from_report(&r, None, NO_DAY);
         assert!(t.days.iter().all(|d| d.day == NO_DAY));
         assert_eq!(t.bouts.len(), 6);
     }

@@ -3,6 +3,7 @@
 
 use super::{Conn, new_id, now_text};
 use rotometer_core::report::AnalysisReport;
+use rotometer_core::stats::bouts::BoutTable;
 use serde::Serialize;
 use sqlx::SqliteExecutor;
 
@@ -42,6 +43,8 @@ pub struct NewResult<'a> {
     pub calibration_warning: Option<&'a str>,
     pub heading_key: &'a str,
     pub report: &'a AnalysisReport,
+    /// The recording's start (`recordings.start_utc`): the bouts' days are counted from it.
+    pub start_utc: Option<&'a str>,
 }
 
 /// Walking time of a report: the summed duration of its segments, s.
@@ -117,7 +120,89 @@ pub async fn insert(conn: &mut Conn, r: &NewResult<'_>) -> anyhow::Result<String
             .execute(&mut *conn)
             .await?;
     }
+    let session = session_key(r.recording_id);
+    insert_bouts(conn, &id, &BoutTable::from_report(r.report, r.start_utc, &session)).await?;
     Ok(id)
+}
+
+/// The "day" of a recording without a start time: the recording itself, one session.
+pub fn session_key(recording_id: &str) -> String {
+    format!("recording {recording_id}")
+}
+
+/// Writes a result's bout, day and half rows.
+pub async fn insert_bouts(conn: &mut Conn, result_id: &str, t: &BoutTable) -> sqlx::Result<()> {
+    for b in &t.bouts {
+        sqlx::query(
+            "INSERT INTO result_bouts (result_id, seq, day, start_s, end_s, level_deg, left_count, right_count) \
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+        )
+        .bind(result_id)
+        .bind(b.seq as i64)
+        .bind(&b.day)
+        .bind(b.start_s)
+        .bind(b.end_s)
+        .bind(b.level_deg as i64)
+        .bind(b.counts.left as i64)
+        .bind(b.counts.right as i64)
+        .execute(&mut *conn)
+        .await?;
+    }
+    for d in &t.days {
+        sqlx::query(
+            "INSERT INTO result_days (result_id, day, walking_s, level_deg, left_count, right_count) \
+             VALUES (?, ?, ?, ?, ?, ?)",
+        )
+        .bind(result_id)
+        .bind(&d.day)
+        .bind(d.walking_s)
+        .bind(d.level_deg as i64)
+        .bind(d.counts.left as i64)
+        .bind(d.counts.right as i64)
+        .execute(&mut *conn)
+        .await?;
+    }
+    for h in &t.halves {
+        sqlx::query(
+            "INSERT INTO result_halves (result_id, odd, level_deg, left_count, right_count) VALUES (?, ?, ?, ?, ?)",
+        )
+        .bind(result_id)
+        .bind(h.odd)
+        .bind(h.level_deg as i64)
+        .bind(h.counts.left as i64)
+        .bind(h.counts.right as i64)
+        .execute(&mut *conn)
+        .await?;
+    }
+    Ok(())
+}
+
+/// Fills the bout, day and half rows of results stored before those tables existed, from
+/// their stored report (called at start-up). Returns the results filled.
+pub async fn fill_bouts(pool: &super::Pool) -> anyhow::Result<u64> {
+    let todo: Vec<(String, String, Option<String>, String)> = sqlx::query_as(
+        "SELECT r.id, r.report_json, rec.start_utc, rec.id FROM results r JOIN recordings rec ON rec.id = r.recording_id \
+         WHERE NOT EXISTS (SELECT 1 FROM result_days d WHERE d.result_id = r.id) \
+         AND EXISTS (SELECT 1 FROM segments s WHERE s.result_id = r.id)",
+    )
+    .fetch_all(pool)
+    .await?;
+    let mut filled = 0;
+    for (id, report_json, start_utc, recording_id) in todo {
+        let report: AnalysisReport = match serde_json::from_str(&report_json) {
+            Ok(r) => r,
+            Err(e) => {
+                tracing::warn!(result = id, error = %e, "stored report unreadable: its bouts are not filled");
+                continue;
+            }
+        };
+        let mut tx = super::begin_write(pool).await?;
+        let table = BoutTable::from_report(&report, start_utc.as_deref(), &session_key(&recording_id));
+        insert_bouts(&mut tx, &id, &table).await?;
+        tx.commit().await?;
+        filled += 1;
+    }
+    Ok(filled)
 }
 
 pub async fn get(ex: impl SqliteExecutor<'_>, id: &str) -> sqlx::Result<Option<ResultRow>> {

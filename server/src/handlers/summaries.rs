@@ -9,6 +9,8 @@ use crate::db::{self, summaries::ParticipantLevelRow};
 use crate::error::{ApiError, ApiResult};
 use crate::extract::{Json, Path, Query};
 use axum::extract::State;
+use rotometer_core::stats::bouts::{BoutRow, DayRow, HalfRow};
+use rotometer_core::stats::uncertainty::{CohortReliability, ParticipantRows, ParticipantUncertainty};
 use rotometer_core::stats::{self, CohortComparison, CohortSummary, LeftRight, ParticipantSummary};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -70,6 +72,99 @@ pub struct ParticipantSummaryView {
     /// recordings, walking_s, walking_hours, levels (`rotometer_core::stats::ParticipantSummary`).
     #[serde(flatten)]
     pub summary: ParticipantSummary,
+    /// Per level: the bootstrap CI of the LI (walking bouts resampled within days), the
+    /// between-bout overdispersion with the quasi-binomial p-value, the LI of each day and of
+    /// odd/even bouts. In the participant's own summary (not in a cohort's list).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub uncertainty: Option<ParticipantUncertainty>,
+}
+
+/// Walking a day needs for its LI to enter the day-to-day statistics: the walking time below
+/// which a recording's laterality is flagged `walking_too_short` (15 min by default).
+pub fn default_min_walking_s_per_day() -> f64 {
+    rotometer_core::ambulation::AmbulationParams::default().min_walking_s_for_laterality
+}
+
+/// Options of the day-to-day statistics.
+#[derive(Debug, Clone, Copy, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct DayOptions {
+    /// Walking a day needs for its LI to enter the day-to-day statistics (per-day LIs marked
+    /// `included`, the ICC), s. Default: `min_walking_s_for_laterality` (900 s).
+    #[param(minimum = 0.0, maximum = 86400.0)]
+    pub min_walking_s_per_day: Option<f64>,
+}
+
+impl DayOptions {
+    fn min_walking_s(&self) -> ApiResult<f64> {
+        match self.min_walking_s_per_day {
+            None => Ok(default_min_walking_s_per_day()),
+            Some(v) if (0.0..=86_400.0).contains(&v) => Ok(v),
+            Some(v) => Err(ApiError::bad_request(format!(
+                "min_walking_s_per_day {v}: between 0 and 86400 s"
+            ))),
+        }
+    }
+}
+
+fn counts(left: i64, right: i64) -> LeftRight {
+    LeftRight {
+        left: left.max(0) as u64,
+        right: right.max(0) as u64,
+    }
+}
+
+fn day_rows(rows: &[db::summaries::DayDbRow]) -> Vec<DayRow> {
+    rows.iter()
+        .map(|d| DayRow {
+            day: d.day.clone(),
+            walking_s: d.walking_s,
+            level_deg: d.level_deg as u32,
+            counts: counts(d.left_count, d.right_count),
+        })
+        .collect()
+}
+
+fn half_rows(rows: &[db::summaries::HalfDbRow]) -> Vec<HalfRow> {
+    rows.iter()
+        .map(|h| HalfRow {
+            odd: h.odd,
+            level_deg: h.level_deg as u32,
+            counts: counts(h.left_count, h.right_count),
+        })
+        .collect()
+}
+
+/// A participant's clustered uncertainty, from the bout, day and half rows of their newest results.
+async fn uncertainty_of(
+    st: &AppState,
+    study: &str,
+    participant: &str,
+    min_walking_s_per_day: f64,
+) -> ApiResult<ParticipantUncertainty> {
+    let bouts: Vec<BoutRow> = db::summaries::participant_bouts(&st.pool, study, participant)
+        .await?
+        .into_iter()
+        .map(|b| BoutRow {
+            seq: b.seq.max(0) as usize,
+            day: b.day,
+            start_s: b.start_s,
+            end_s: b.end_s,
+            level_deg: b.level_deg as u32,
+            counts: counts(b.left_count, b.right_count),
+        })
+        .collect();
+    let days = day_rows(&db::summaries::days(&st.pool, study, None, Some(participant)).await?);
+    let halves = half_rows(&db::summaries::halves(&st.pool, study, None, Some(participant)).await?);
+    Ok(stats::uncertainty::participant_uncertainty(
+        &bouts,
+        &days,
+        &halves,
+        min_walking_s_per_day,
+        stats::clustered::DEFAULT_RESAMPLES,
+        stats::clustered::DEFAULT_SEED,
+    ))
 }
 
 async fn participant_summaries(
@@ -102,6 +197,7 @@ async fn participant_summaries(
                 code: p.code,
                 cohort_id: p.cohort_id,
                 summary,
+                uncertainty: None,
             })
         })
         .collect()
@@ -111,25 +207,29 @@ async fn participant_summaries(
 /// a two-sided binomial p-value, counts per hour of walking, number of recordings and walking
 /// hours.
 #[utoipa::path(get, path = "/api/v1/studies/{study}/participants/{participant}/summary", operation_id = "summaries_participant", tag = "summaries",
-    params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id")),
+    params(("study" = String, Path, description = "study id"), ("participant" = String, Path, description = "participant id"), DayOptions),
     responses((status = 200, description = "the participant's laterality summary", body = ParticipantSummaryView)))]
 pub async fn participant(
     State(st): State<AppState>,
     auth: Auth,
     Path((study, p)): Path<(String, String)>,
+    Query(day): Query<DayOptions>,
 ) -> ApiResult<Json<ParticipantSummaryView>> {
     study_for(&st, &auth, &study, Role::Viewer).await?;
+    let min_walking_s = day.min_walking_s()?;
     let row = db::participants::get(&st.pool, &study, &p)
         .await?
         .ok_or_else(|| ApiError::not_found(format_args!("participant '{p}'")))?;
     let mut v = participant_summaries(&st, &study, None, Some(&p), &GroupFilter::default()).await?;
+    let uncertainty = Some(uncertainty_of(&st, &study, &p, min_walking_s).await?);
     match v.pop() {
-        Some(s) => Ok(Json(s)),
+        Some(s) => Ok(Json(ParticipantSummaryView { uncertainty, ..s })),
         None => Ok(Json(ParticipantSummaryView {
             participant_id: row.id,
             code: row.code,
             cohort_id: row.cohort_id,
             summary: stats::participant_summary(&[]).map_err(stats_err)?,
+            uncertainty,
         })),
     }
 }
@@ -145,31 +245,76 @@ pub struct CohortSummaryView {
     pub participant_summaries: Vec<ParticipantSummaryView>,
     /// The participant filters applied (none: every participant of the cohort).
     pub filter: GroupFilter,
+    /// Per level: test–retest ICC of the day LIs, split-half reliability, and the cohort's
+    /// right-turn share with participants as random effects.
+    pub reliability: CohortReliability,
 }
 
 #[utoipa::path(get, path = "/api/v1/studies/{study}/cohorts/{cohort}/summary", operation_id = "summaries_cohort", tag = "summaries",
-    params(("study" = String, Path, description = "study id"), ("cohort" = String, Path, description = "cohort id"), GroupFilter),
+    params(("study" = String, Path, description = "study id"), ("cohort" = String, Path, description = "cohort id"), GroupFilter, DayOptions),
     responses((status = 200, description = "the cohort's laterality summary (of the participants that pass the filters)", body = CohortSummaryView)))]
 pub async fn cohort(
     State(st): State<AppState>,
     auth: Auth,
     Path((study, c)): Path<(String, String)>,
     Query(filter): Query<GroupFilter>,
+    Query(day): Query<DayOptions>,
 ) -> ApiResult<Json<CohortSummaryView>> {
     study_for(&st, &auth, &study, Role::Viewer).await?;
     filter.check()?;
+    let min_walking_s = day.min_walking_s()?;
     let cohort = db::cohorts::get(&st.pool, &study, &c)
         .await?
         .ok_or_else(|| ApiError::not_found(format_args!("cohort '{c}'")))?;
     let parts = participant_summaries(&st, &study, Some(&c), None, &filter).await?;
     let sums: Vec<ParticipantSummary> = parts.iter().map(|p| p.summary.clone()).collect();
     let summary = stats::cohort_summary(&sums).map_err(stats_err)?;
+    let days = db::summaries::days(&st.pool, &study, Some(&c), None).await?;
+    let halves = db::summaries::halves(&st.pool, &study, Some(&c), None).await?;
+    let rows: Vec<ParticipantRows> = parts
+        .iter()
+        .map(|p| {
+            let of = |id: &str| id == p.participant_id;
+            ParticipantRows {
+                days: day_rows(
+                    &days
+                        .iter()
+                        .filter(|d| of(&d.participant_id))
+                        .cloned()
+                        .collect::<Vec<_>>(),
+                ),
+                halves: half_rows(
+                    &halves
+                        .iter()
+                        .filter(|h| of(&h.participant_id))
+                        .cloned()
+                        .collect::<Vec<_>>(),
+                ),
+                pooled: p
+                    .summary
+                    .levels
+                    .iter()
+                    .map(|l| {
+                        (
+                            l.level_deg,
+                            LeftRight {
+                                left: l.left,
+                                right: l.right,
+                            },
+                        )
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    let reliability = stats::uncertainty::cohort_reliability(&rows, min_walking_s);
     Ok(Json(CohortSummaryView {
         cohort_id: cohort.id,
         name: cohort.name,
         summary,
         participant_summaries: parts,
         filter,
+        reliability,
     }))
 }
 

@@ -135,6 +135,7 @@ pub async fn execute(state: &AppState, owner: &str, job: &Job, progress: Progres
                 calibration_warning: warning.as_deref(),
                 heading_key: &stored.key,
                 report: &report,
+                start_utc: rec.start_utc.as_deref(),
             },
         )
         .await

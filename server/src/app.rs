@@ -226,6 +226,11 @@ pub fn router(state: AppState) -> Router {
         .route("/api/v1/studies/{study}/compare", get(summaries::compare))
         .route("/api/v1/studies/{study}/export/turns.csv", get(exports::turns))
         .route("/api/v1/studies/{study}/export/summary.csv", get(exports::summary))
+        .route("/api/v1/studies/{study}/export/days.csv", get(exports::days))
+        .route(
+            "/api/v1/studies/{study}/export/reliability.csv",
+            get(exports::reliability),
+        )
         .route("/api/openapi.json", get(crate::openapi::document))
         .route("/healthz", get(health::healthz))
         .layer(DefaultBodyLimit::max(cfg.max_json_bytes))

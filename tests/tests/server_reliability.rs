@@ -202,4 +202,49 @@ async fn a_simulated_study_recovers_bias_uncertainty_and_reliability() {
         (re["laterality_index"].as_f64().unwrap() - mean_true).abs() < 0.15,
         "{re} vs {mean_true}"
     );
+
+    // The same in the CSV exports.
+    let export = |name: &str| {
+        let c = c.clone();
+        let url = format!("/api/v1/studies/{}/export/{name}?min_walking_s_per_day=60", fx.study);
+        let name = name.to_string();
+        async move {
+            let r = c.get(&url).await;
+            assert_eq!(r.status, 200, "{name}: {}", r.text);
+            r.text
+        }
+    };
+    let summary = export("summary.csv").await;
+    let header: Vec<&str> = summary.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("no {name} column"))
+    };
+    let (lo, days_in, level) = (col("li_ci_bootstrap_lower"), col("days_included"), col("level_deg"));
+    let at90: Vec<Vec<&str>> = summary
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f[level] == "90")
+        .collect();
+    assert_eq!(at90.len(), PARTICIPANTS);
+    assert!(
+        at90.iter().all(|f| !f[lo].is_empty() && f[days_in] == DAYS.to_string()),
+        "{summary}"
+    );
+    let days = export("days.csv").await;
+    assert_eq!(
+        days.lines().filter(|l| l.contains(",90,")).count(),
+        PARTICIPANTS * DAYS,
+        "{days}"
+    );
+    let rel = export("reliability.csv").await;
+    let row = rel
+        .lines()
+        .find(|l| l.starts_with("patients,90,"))
+        .unwrap_or_else(|| panic!("{rel}"));
+    let icc2: f64 = row.split(',').nth(4).unwrap().parse().unwrap();
+    assert!((icc2 - got).abs() < 1e-12, "{row}");
 }

@@ -63,7 +63,7 @@ fn stats_err(e: stats::StatsError) -> ApiError {
 }
 
 /// A participant's pooled summary.
-#[derive(Debug, Serialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct ParticipantSummaryView {
     pub participant_id: String,
     pub code: String,
@@ -97,7 +97,7 @@ pub struct DayOptions {
 }
 
 impl DayOptions {
-    fn min_walking_s(&self) -> ApiResult<f64> {
+    pub(crate) fn min_walking_s(&self) -> ApiResult<f64> {
         match self.min_walking_s_per_day {
             None => Ok(default_min_walking_s_per_day()),
             Some(v) if (0.0..=86_400.0).contains(&v) => Ok(v),
@@ -136,8 +136,58 @@ fn half_rows(rows: &[db::summaries::HalfDbRow]) -> Vec<HalfRow> {
         .collect()
 }
 
+/// A cohort's reliability statistics over `parts` (its participants that passed the filters).
+pub(crate) async fn reliability_of(
+    st: &AppState,
+    study: &str,
+    cohort: &str,
+    parts: &[ParticipantSummaryView],
+    min_walking_s: f64,
+) -> ApiResult<CohortReliability> {
+    let days = db::summaries::days(&st.pool, study, Some(cohort), None).await?;
+    let halves = db::summaries::halves(&st.pool, study, Some(cohort), None).await?;
+    let rows: Vec<ParticipantRows> = parts
+        .iter()
+        .map(|p| {
+            let of = |id: &str| id == p.participant_id;
+            ParticipantRows {
+                days: day_rows(
+                    &days
+                        .iter()
+                        .filter(|d| of(&d.participant_id))
+                        .cloned()
+                        .collect::<Vec<_>>(),
+                ),
+                halves: half_rows(
+                    &halves
+                        .iter()
+                        .filter(|h| of(&h.participant_id))
+                        .cloned()
+                        .collect::<Vec<_>>(),
+                ),
+                pooled: p
+                    .summary
+                    .levels
+                    .iter()
+                    .map(|l| {
+                        (
+                            l.level_deg,
+                            LeftRight {
+                                left: l.left,
+                                right: l.right,
+                            },
+                        )
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    let reliability = stats::uncertainty::cohort_reliability(&rows, min_walking_s);
+    Ok(reliability)
+}
+
 /// A participant's clustered uncertainty, from the bout, day and half rows of their newest results.
-async fn uncertainty_of(
+pub(crate) async fn uncertainty_of(
     st: &AppState,
     study: &str,
     participant: &str,
@@ -269,45 +319,7 @@ pub async fn cohort(
     let parts = participant_summaries(&st, &study, Some(&c), None, &filter).await?;
     let sums: Vec<ParticipantSummary> = parts.iter().map(|p| p.summary.clone()).collect();
     let summary = stats::cohort_summary(&sums).map_err(stats_err)?;
-    let days = db::summaries::days(&st.pool, &study, Some(&c), None).await?;
-    let halves = db::summaries::halves(&st.pool, &study, Some(&c), None).await?;
-    let rows: Vec<ParticipantRows> = parts
-        .iter()
-        .map(|p| {
-            let of = |id: &str| id == p.participant_id;
-            ParticipantRows {
-                days: day_rows(
-                    &days
-                        .iter()
-                        .filter(|d| of(&d.participant_id))
-                        .cloned()
-                        .collect::<Vec<_>>(),
-                ),
-                halves: half_rows(
-                    &halves
-                        .iter()
-                        .filter(|h| of(&h.participant_id))
-                        .cloned()
-                        .collect::<Vec<_>>(),
-                ),
-                pooled: p
-                    .summary
-                    .levels
-                    .iter()
-                    .map(|l| {
-                        (
-                            l.level_deg,
-                            LeftRight {
-                                left: l.left,
-                                right: l.right,
-                            },
-                        )
-                    })
-                    .collect(),
-            }
-        })
-        .collect();
-    let reliability = stats::uncertainty::cohort_reliability(&rows, min_walking_s);
+    let reliability = reliability_of(&st, &study, &c, &parts, min_walking_s).await?;
     Ok(Json(CohortSummaryView {
         cohort_id: cohort.id,
         name: cohort.name,

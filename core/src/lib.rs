@@ -33,6 +33,7 @@ pub mod sim;
 pub mod source;
 pub mod source_thread;
 pub mod stats;
+pub mod turn_list;
 pub mod validation;
 
 pub use error::{Issue, Location, ReadError, Warning};

@@ -19,6 +19,10 @@ pub struct AnalysisReport {
     /// Ambulation segments (or, with ambulation off, the stretches between gaps).
     pub segments: Vec<Segment>,
     pub turns: Vec<TurnEvent>,
+    /// Every whole turn of at least 45° made while walking, one entry per turn (not per
+    /// counter level): `crate::turn_list`.
+    #[serde(default)]
+    pub turn_list: Vec<crate::turn_list::Turn>,
     /// Counts per level, keyed by the level in degrees ("90", "180", "270", "360").
     pub counts: BTreeMap<String, LevelCounts>,
     pub heading: HeadingSeries,

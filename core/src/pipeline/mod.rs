@@ -57,6 +57,9 @@ pub struct AnalysisConfig {
     /// by the pipeline's, so both agree on what a gap is.
     #[serde(default)]
     pub ambulation_params: crate::ambulation::AmbulationParams,
+    /// Thresholds of the whole-turn list (`turn_list` of the report).
+    #[serde(default)]
+    pub turn_list: crate::turn_list::TurnListParams,
 }
 
 impl Default for AnalysisConfig {
@@ -72,6 +75,7 @@ impl Default for AnalysisConfig {
             max_gap_s: 0.1,
             ambulation: crate::ambulation::AmbulationMode::On,
             ambulation_params: crate::ambulation::AmbulationParams::default(),
+            turn_list: crate::turn_list::TurnListParams::default(),
         }
     }
 }
@@ -146,6 +150,7 @@ impl AnalysisConfig {
                 "heading rate must be above 0 and at most {MAX_HEADING_RATE_HZ} Hz, got {r}"
             ));
         }
+        self.turn_list.validate().map_err(AnalysisError::InvalidParameter)?;
         let g = self.max_gap_s;
         if !(g.is_finite() && g > 0.0) {
             return bad(format!("max gap must be a positive number of seconds, got {g}"));

@@ -231,6 +231,8 @@ struct Processor {
     segments: Vec<Segment>,
     segment_start: f64,
     turns: Vec<TurnEvent>,
+    /// Whole turns (`turn_list` of the report), from the same heading as the counters.
+    turn_list: crate::turn_list::TurnListBuilder,
     heading_out: HeadingSeries,
     heading_period_s: f64,
     /// Walking detection and the delay line in front of the counters (ambulation on).
@@ -303,6 +305,7 @@ impl Processor {
             segments: Vec::new(),
             segment_start: 0.0,
             turns: Vec::new(),
+            turn_list: crate::turn_list::TurnListBuilder::new(config.turn_list.clone()),
             heading_out: HeadingSeries {
                 t0_s: 0.0,
                 rate_hz: rate,
@@ -484,6 +487,7 @@ impl Processor {
     fn consume(&mut self, f: &Filtered, observer: &mut dyn Observer) {
         if f.break_heading {
             self.heading.break_continuity();
+            self.turn_list.reset();
         }
         // With ambulation on the counters run behind the gate: the reset travels with the
         // sample through it.
@@ -495,6 +499,7 @@ impl Processor {
         }
         let h = self.heading.update(&f.q);
         observer.heading(f.t_s, h);
+        self.turn_list.push(f.t_s, h);
         let out = &mut self.heading_out;
         while f.t_s >= out.t0_s + out.deg.len() as f64 * self.heading_period_s {
             out.deg.push(h);
@@ -587,6 +592,7 @@ impl Processor {
             ambulation_summary = Some(a);
         }
         let counts = count_levels_at(config.counter.levels.iter().map(|l| l.level_deg), &self.turns);
+        let turn_list = self.turn_list.finish(&self.segments, &self.turns);
         let ambulation_summary = ambulation_summary.map(|a| {
             AmbulationSummary::new(
                 a.detector().params(),
@@ -654,6 +660,7 @@ impl Processor {
             segments: self.segments,
             counts,
             turns: self.turns,
+            turn_list,
             heading: self.heading_out,
             ambulation: ambulation_summary,
         }

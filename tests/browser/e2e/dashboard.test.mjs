@@ -13,7 +13,7 @@ import { execFileSync } from 'node:child_process';
 import { BIN, JOB_TIMEOUT_MS, SHARED, SCREENSHOTS, TRUE_COUNTS, apiClient, contrastRatio, launchBrowser, recordingFiles, screenshot, startServer } from './harness.mjs';
 // Only for p-values, which do not depend on which side is left: every count, LI and direction
 // below is checked against hard-coded expectations (TRUE_COUNTS, EXPECTED_LI).
-import { fmtP } from '../../../web-static/js/format.js';
+import { fmtLI, fmtP } from '../../../web-static/js/format.js';
 
 const LEVELS = ['90', '180', '270', '360'];
 /** Laptop and tablet viewports, CSS px. */
@@ -338,6 +338,11 @@ describe('dashboard', () => {
       assert.equal(await row.locator('.count-right').innerText(), String(right), `pooled right at ${l.level_deg}°`);
       assert.equal(await row.locator('.li').innerText(), EXPECTED_LI.lefty[l.level_deg], `pooled LI at ${l.level_deg}°`);
       assert.equal(await row.locator('.binomial-p').innerText(), fmtP(l.binomial_p));
+      // The clustered uncertainty from the server's answer.
+      const u = sum.uncertainty.levels.find((x) => x.level_deg === l.level_deg);
+      const ci = u.li_ci_bootstrap;
+      assert.equal(await row.locator('.li-ci').innerText(), ci ? `[${fmtLI(ci.lower)}, ${fmtLI(ci.upper)}]` : '—');
+      assert.equal(await row.locator('.quasi-p').innerText(), fmtP(u.p_value));
     }
     // Per recording: Recording, Start, Walking, then L, R, LI for each level.
     const recRows = page.locator('#recordings-table tbody tr');
@@ -386,6 +391,11 @@ describe('dashboard', () => {
     // Escape every regex metacharacter of the formatted value (a sign, the decimal point).
     // Mean of −1/3, +1/3, +1/3.
     assert.match(await statsRow.locator('.mean-li').innerText(), /^\+0\.11 \[/);
+    // The reliability table: one row per level, the random-effects LI of the server's answer.
+    const relRows = page.locator('#cohort-reliability tbody tr');
+    assert.equal(await relRows.count(), sum.reliability.levels.length);
+    const re90 = sum.reliability.levels.find((l) => l.level_deg === 90).random_effects;
+    assert.match(await relRows.first().locator('.re-li').innerText(), re90 ? new RegExp(`^${fmtLI(re90.laterality_index).replace(/[.+]/g, '\\$&')} \\[`) : /^—$/);
     await screenshot(page, '06-cohort');
 
     // The export buttons download CSV.

@@ -4,7 +4,7 @@
 
 import { ApiError, download, get, listAll, saveBlob, seg } from '../api.js';
 import { h, mount, notice, table } from '../dom.js';
-import { fmtHours, fmtInt, fmtLI, fmtNum, fmtP, fmtPercent } from '../format.js';
+import { fmtDuration, fmtHours, fmtInt, fmtLI, fmtNum, fmtP, fmtPercent } from '../format.js';
 import { toCsv } from '../csv.js';
 import { link } from '../router.js';
 import { dotPlot } from '../charts/dots.js';
@@ -80,6 +80,23 @@ export async function render(el, ctx) {
       : '—') },
   ], sum.levels, { id: 'cohort-stats' }));
 
+  // Is the bias a trait? Reliability of the day LIs, and the random-effects estimate.
+  const rel = sum.reliability?.levels ?? [];
+  const iccText = (i) => (i ? `${fmtNum(i.icc, 2)} [${fmtNum(i.lower, 2)}, ${fmtNum(i.upper, 2)}]` : '—');
+  const reliabilityTable = rel.length
+    ? [
+        h('div', { class: 'table-wrap' }, table([
+          { label: 'Level', cell: (l) => `${l.level_deg}°` },
+          { label: 'ICC(2,1) of day LIs [95 % CI]', class: 'num', cell: (l) => h('span', { class: 'icc2' }, iccText(l.icc_days?.icc2_1)) },
+          { label: 'ICC(3,1) [95 % CI]', class: 'num', cell: (l) => iccText(l.icc_days?.icc3_1) },
+          { label: 'Participants × days', class: 'num', cell: (l) => (l.icc_days ? `${l.icc_days.n} × ${l.icc_days.k}` : '—') },
+          { label: 'Split-half (Spearman–Brown)', class: 'num', cell: (l) => (l.split_half ? `${fmtNum(l.split_half.spearman_brown, 2)} (n = ${l.split_half.n})` : '—') },
+          { label: 'Random-effects LI [95 % CI]', class: 'num', cell: (l) => h('span', { class: 're-li' }, l.random_effects ? `${fmtLI(l.random_effects.laterality_index)} [${fmtLI(l.random_effects.li_lower)}, ${fmtLI(l.random_effects.li_upper)}]` : '—') },
+        ], rel, { id: 'cohort-reliability' })),
+        h('p', { class: 'muted small' }, `ICC of the participants’ day LIs (days with at least ${fmtDuration(sum.reliability.min_walking_s_per_day)} of walking); split-half: odd against even walking bouts; random effects: DerSimonian–Laird pooling of the participants’ log-odds of turning right.`),
+      ]
+    : null;
+
   // Participants × levels.
   const partTable = h('div', { class: 'table-wrap' }, table([
     { label: 'Participant', cell: (p) => h('a', { href: hrefOf(p) }, p.code) },
@@ -139,6 +156,8 @@ export async function render(el, ctx) {
     h('button', { type: 'button', id: 'export-cohort', onclick: guard(cohortCsv) }, 'This cohort’s participants (CSV)'),
     h('button', { type: 'button', id: 'export-stats', onclick: guard(statsCsv) }, 'This cohort’s statistics (CSV)'),
     h('button', { type: 'button', id: 'export-summary', onclick: guard(() => download(`/api/v1/studies/${s}/export/summary.csv`, 'summary.csv')) }, 'All participants’ summaries (CSV)'),
+    h('button', { type: 'button', id: 'export-days', onclick: guard(() => download(`/api/v1/studies/${s}/export/days.csv`, 'days.csv')) }, 'LI per participant and day (CSV)'),
+    h('button', { type: 'button', id: 'export-reliability', onclick: guard(() => download(`/api/v1/studies/${s}/export/reliability.csv`, 'reliability.csv')) }, 'Reliability per cohort (CSV)'),
     h('button', { type: 'button', id: 'export-turns', onclick: guard(() => download(`/api/v1/studies/${s}/export/turns.csv`, 'turns.csv')) }, 'All turn events (CSV)'));
 
   mount(el,
@@ -150,6 +169,7 @@ export async function render(el, ctx) {
     compareBox,
     other ? h('h3', {}, `${cohort.name} alone`) : null,
     statsTable,
+    reliabilityTable ? h('h2', {}, 'Reliability') : null, reliabilityTable,
     h('h2', {}, 'Participants'), partTable,
     h('h2', {}, 'Export'), exports, exportMsg);
 }

@@ -40,9 +40,15 @@ export async function render(el, ctx) {
       h('dt', {}, 'Cohort'), h('dd', {}, cohort ? h('a', { href: link('s', studyId, 'c', cohort.id) }, cohort.name) : 'none'),
       h('dt', {}, 'Handedness'), h('dd', {}, p.handedness || '—'),
       h('dt', {}, 'Sex · age band'), h('dd', {}, `${p.sex || '—'} · ${p.age_band || '—'}`),
+      h('dt', {}, 'Diagnosis · affected side'), h('dd', { id: 'participant-diagnosis' }, `${p.diagnosis || '—'} · ${p.affected_side || '—'}`),
+      p.attributes && Object.keys(p.attributes).length
+        ? [h('dt', {}, 'Attributes'), h('dd', { id: 'participant-attributes' }, Object.entries(p.attributes).map(([k, v]) => `${k}: ${v}`).join(' · '))]
+        : null,
       p.notes ? [h('dt', {}, 'Notes'), h('dd', {}, p.notes)] : null),
     can(who, studyId, 'uploader') ? h('p', {}, h('a', { class: 'btn', href: link('s', studyId, 'upload', { participant: pid }) }, 'Upload recordings for this participant')) : null,
   ];
+
+  const clustered = (level) => summary.uncertainty?.levels?.find((u) => u.level_deg === level) ?? null;
 
   // Pooled summary (from the server's statistics).
   let pooled;
@@ -58,10 +64,18 @@ export async function render(el, ctx) {
         { label: 'LI', class: 'num', cell: (l) => h('span', { class: 'li' }, fmtLI(l.laterality_index)) },
         { label: 'Lean', cell: (l) => liLean(l.laterality_index) },
         { label: 'Binomial p (two-sided)', class: 'num', cell: (l) => h('span', { class: 'binomial-p' }, fmtP(l.binomial_p)) },
+        { label: 'LI 95 % CI (bouts within days)', class: 'num', cell: (l) => {
+          const ci = clustered(l.level_deg)?.li_ci_bootstrap;
+          return h('span', { class: 'li-ci' }, ci ? `[${fmtLI(ci.lower)}, ${fmtLI(ci.upper)}]` : '—');
+        } },
+        { label: 'Overdispersion φ', class: 'num', cell: (l) => h('span', { class: 'phi' }, fmtNum(clustered(l.level_deg)?.overdispersion?.phi ?? null, 2)) },
+        { label: 'Quasi-binomial p', class: 'num', cell: (l) => h('span', { class: 'quasi-p' }, fmtP(clustered(l.level_deg)?.p_value ?? null)) },
         { label: 'Left / walking h', class: 'num c-left', cell: (l) => fmtNum(l.left_per_hour, 1) },
         { label: 'Right / walking h', class: 'num c-right', cell: (l) => fmtNum(l.right_per_hour, 1) },
       ], summary.levels, { id: 'pooled-table' })),
-      h('p', { class: 'muted small' }, 'Counts of all recordings summed per level; LI = (R − L)/(R + L) of the sums; p of the exact binomial test of R against L with p = ½.'),
+      h('p', { class: 'muted small' }, 'Counts of all recordings summed per level; LI = (R − L)/(R + L) of the sums; p of the exact binomial test of R against L with p = ½. ',
+        'Turns come in walking bouts: the CI resamples whole bouts within each day (2000 resamples, fixed seed); φ > 1 means bouts differ more than coin flips, and the quasi-binomial p widens the binomial test by √φ.'),
+      dayTable(summary.uncertainty),
     ];
   }
 
@@ -113,4 +127,22 @@ export async function render(el, ctx) {
     h('div', { class: 'form-row' }, h('label', {}, 'Level', levelSel)),
     h('p', { class: 'muted small' }, 'Each recording counts on the day it starts; counts of a day are summed before the LI is taken.'),
     daily);
+}
+
+// The server's day-to-day LIs at 90° (the days the test–retest statistics use are marked).
+function dayTable(u) {
+  const at90 = u?.levels?.find((l) => l.level_deg === 90);
+  if (!at90 || !at90.days.length) return null;
+  return [
+    h('h3', {}, 'LI per day at 90° (server)'),
+    h('div', { class: 'table-wrap' }, table([
+      { label: 'Day', cell: (d) => d.day },
+      { label: 'Walking', class: 'num', cell: (d) => fmtDuration(d.walking_s) },
+      { label: 'Left (L)', class: 'num c-left', cell: (d) => fmtInt(d.left) },
+      { label: 'Right (R)', class: 'num c-right', cell: (d) => fmtInt(d.right) },
+      { label: 'LI', class: 'num', cell: (d) => fmtLI(d.laterality_index) },
+      { label: 'Used', cell: (d) => (d.included ? 'yes' : h('span', { class: 'muted' }, 'no')) },
+    ], at90.days, { id: 'server-days-table' })),
+    h('p', { class: 'muted small' }, `A day is used for the day-to-day statistics when the participant walked at least ${fmtDuration(u.min_walking_s_per_day)} and turned.`),
+  ];
 }

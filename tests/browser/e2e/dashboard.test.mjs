@@ -180,7 +180,8 @@ describe('dashboard', () => {
     // P05's walk leans right: 90° L 5 / R 10.
     assert.match(await freshRow.locator('.status').innerText(), /90°: L 5 \/ R 10 \(LI \+0\.33\)/);
     await dupRow.locator('.badge', { hasText: 'duplicate' }).waitFor();
-    assert.match(await dupRow.innerText(), new RegExp(`already uploaded as recording ${seed.recordings[0].id} of participant P01`));
+    // P01's bytes for P05: refused (409), naming P01 and the recording that has them.
+    assert.match(await dupRow.innerText(), new RegExp(`already uploaded for participant 'P01' .*as recording ${seed.recordings[0].id}`));
     // The rejection names the file, the line and the field.
     await badRow.locator('.badge', { hasText: 'rejected' }).waitFor();
     assert.match(await badRow.innerText(), /broken\.csv.*line 3.*acc_x_g/s);
@@ -802,9 +803,11 @@ describe('dashboard', () => {
 
   test('no script error on any page, and no failed request but the provoked ones', () => {
     assert.deepEqual(pageErrors, []);
-    // The bad token (401 on /me) and the broken file (422 on its upload), nothing else.
+    // The bad token (401 on /me), P01's bytes for P05 (409) and the broken file (422) on their
+    // uploads, nothing else.
     assert.deepEqual(failedRequests.map((r) => r.replace(/\/st_\w+\/participants\/pa_\w+\//, '/S/participants/P/')), [
       '401 GET /api/v1/me',
+      '409 PUT /api/v1/studies/S/participants/P/recordings',
       '422 PUT /api/v1/studies/S/participants/P/recordings',
     ]);
   });

@@ -1,6 +1,8 @@
 // Upload: choose participant and device, drop one or many files (CSV, CSV.gz, CWA); each file
 // shows its upload progress (XMLHttpRequest upload events), then its analysis job's progress
-// until the result is ready. A duplicate (same bytes already in the study) is shown as such.
+// until the result is ready. A duplicate (same bytes already in the study) is shown as such; the
+// same bytes for another participant or device are refused by the server (409) and shown with
+// the recording and participant that have them.
 
 import { me, uploadFile, waitForJob, seg } from '../api.js';
 import { badge, h, mount, notice } from '../dom.js';
@@ -149,6 +151,12 @@ export async function render(el, ctx) {
       });
     } catch (e) {
       item.up.classList.add('failed');
+      if (e.status === 409) {
+        // The same bytes belong to another participant (or device): a mix-up to see at once.
+        item.row.dataset.duplicate = 'true';
+        mount(item.status, badge('duplicate', 'warn'), ' ', h('span', { class: 'dup-note' }, e.detail || e.message));
+        return;
+      }
       mount(item.status, badge('rejected', 'err'), ' ', h('span', { class: 'upload-error' }, e.detail || e.message),
         e.issues?.length ? h('ul', { class: 'small' }, e.issues.slice(0, 5).map((i) => h('li', {}, issueText(i)))) : null);
       return;

@@ -1,77 +1,130 @@
-//! Real data: walking segments on the shared Mobilise-D lower-back recordings against the
-//! INDIP reference bouts, and walking found in the AX3 walk of 610 steps.
+//! Real data: walking segments of the whole pipeline (IMU, ambulation on) on the shared
+//! Mobilise-D lower-back recordings against the INDIP and Stereophoto references, the
+//! reference turns the counters find inside them, and walking found in the AX3 walk of 610
+//! steps.
 //!
-//! The figures printed here are produced in full by
-//! `cargo run --release -p rotometer-core --example ambulation_eval`; the bounds asserted are
-//! the measured figures rounded down (docs/ambulation.md).
+//! The figures are produced in full by
+//! `cargo run --release -p rotometer-core --example walking_eval`; the bounds asserted are the
+//! measured figures rounded down (docs/ambulation.md, where the figures before the adaptive
+//! detector are given too).
 
+#[path = "support/corpus.rs"]
+mod corpus;
 #[path = "support/mobilised.rs"]
 mod mobilised;
 
-use rotometer_core::ambulation::evaluation::{SampleScores, match_bouts, sample_wise};
+use rotometer_core::ambulation::evaluation::report::{EvaluationOptions, evaluate_report};
+use rotometer_core::ambulation::evaluation::{SampleScores, TurnScores};
 use rotometer_core::ambulation::{AmbulationParams, detect_segments};
 
-/// Pooled sample-wise F1 against INDIP over the three recordings (measured 0.827).
-const MIN_POOLED_F1: f64 = 0.80;
-/// Pooled sample-wise recall (measured 0.883) and precision (measured 0.777).
-const MIN_POOLED_RECALL: f64 = 0.85;
-const MIN_POOLED_PRECISION: f64 = 0.75;
-/// Reference bouts matched one-to-one with IoU ≥ 0.5 (measured 7 of 8).
-const MIN_MATCHED_BOUTS: usize = 7;
-
-#[test]
-fn segments_agree_with_the_indip_reference_bouts() {
+fn scores(group: &str, standard: &str) -> (SampleScores, TurnScores) {
+    let config = corpus::config(&AmbulationParams::default());
     let mut pooled = SampleScores {
         tp_s: 0.0,
         fp_s: 0.0,
         fn_s: 0.0,
     };
-    let mut matched = 0;
-    let mut reference = 0;
-    for name in mobilised::RECORDINGS {
-        let rec = mobilised::load(name);
-        let segs = detect_segments(&rec.samples, AmbulationParams::default()).unwrap();
-        let det: Vec<(f64, f64)> = segs.iter().map(|s| (s.start_s, s.end_s)).collect();
-        let s = sample_wise(&det, &rec.indip_bouts);
-        let m = match_bouts(&det, &rec.indip_bouts, 0.5);
+    let mut turns = TurnScores::default();
+    for a in corpus::ANNOTATED.iter().filter(|a| a.group == group) {
+        let reference = corpus::reference(a, Some(standard));
+        if reference.walking_bouts.is_empty() {
+            continue; // the standard did not cover this walking trial (HA_002 Test 5)
+        }
+        let report = corpus::analyse(a.file, a.mapping, &config);
+        let e = evaluate_report(&report, &reference, EvaluationOptions::default());
         println!(
-            "{name}: P {:.3} R {:.3} F1 {:.3}, matched {}/{}",
-            s.precision(),
-            s.recall(),
-            s.f1(),
-            m.matched.len(),
-            rec.indip_bouts.len()
+            "{} vs {standard}: P {:.3} R {:.3} F1 {:.3}; turns {:?}",
+            a.name, e.sample_wise.precision, e.sample_wise.recall, e.sample_wise.f1, e.turns
         );
         // Every detected segment carries steps, at a plausible cadence.
-        for seg in &segs {
-            let cadence = seg.steps as f64 / seg.duration_s();
-            assert!((0.6..=3.0).contains(&cadence), "{name}: {seg:?} cadence {cadence:.2}/s");
+        for seg in &report.segments {
+            let cadence = seg.steps.unwrap_or(0) as f64 / (seg.end_s - seg.start_s);
+            assert!(
+                (0.5..=3.0).contains(&cadence),
+                "{}: {seg:?} cadence {cadence:.2}/s",
+                a.name
+            );
         }
-        pooled = pooled.add(&s);
-        matched += m.matched.len();
-        reference += rec.indip_bouts.len();
+        pooled = pooled.add(&SampleScores {
+            tp_s: e.sample_wise.tp_s,
+            fp_s: e.sample_wise.fp_s,
+            fn_s: e.sample_wise.fn_s,
+        });
+        turns = turns.add(&e.turns.unwrap_or_default());
     }
     println!(
-        "pooled: P {:.3} R {:.3} F1 {:.3}, bouts matched {matched}/{reference}",
+        "{group} pooled vs {standard}: P {:.3} R {:.3} F1 {:.3}",
         pooled.precision(),
         pooled.recall(),
         pooled.f1()
     );
-    assert!(pooled.f1() >= MIN_POOLED_F1, "F1 {:.3}", pooled.f1());
-    assert!(pooled.recall() >= MIN_POOLED_RECALL, "recall {:.3}", pooled.recall());
-    assert!(
-        pooled.precision() >= MIN_POOLED_PRECISION,
-        "precision {:.3}",
-        pooled.precision()
-    );
-    assert!(matched >= MIN_MATCHED_BOUTS, "{matched} bouts matched");
+    (pooled, turns)
 }
 
-/// The AX3 file (accelerometer only, placement unknown), read by the product's CWA reader and,
-/// as a cross-check, from OpenMovement's converter output (same segments, steps within 3). The
-/// walk is found (its two long blocks, ≈ 40–200 s and 395–562 s) and the steps detected are
-/// within 5 % of the 610 taken (measured 623, 619 from the converter output: 607 in the two
-/// blocks and 16 in two short bouts before them; docs/ambulation.md).
+/// HA_001 (three recordings) against INDIP. Measured: recall 0.908 (0.883 before), precision
+/// 0.667, F1 0.769. The segments are longer than INDIP's bouts by design: a walk that sets off
+/// with a turn starts at the turn, and short walks of 5–6 clear steps that INDIP leaves out are
+/// walking (docs/ambulation.md).
+#[test]
+fn ha001_walking_is_found() {
+    let (s, _) = scores("HA_001", "INDIP");
+    assert!(s.recall() >= 0.90, "recall {:.3}", s.recall());
+    assert!(s.precision() >= 0.65, "precision {:.3}", s.precision());
+    assert!(s.f1() >= 0.76, "F1 {:.3}", s.f1());
+    let (s, turns) = scores("HA_001", "Stereophoto");
+    assert!(s.recall() >= 0.99, "recall vs Stereophoto {:.3}", s.recall());
+    // Every Stereophoto turn of at least 80° gets a quarter turn of its direction with
+    // ambulation on (measured 6 of 6; 4 of 6 before: the segment started after the turn).
+    assert_eq!((turns.found, turns.reference), (6, 6), "{turns:?}");
+}
+
+/// HA_002, the subject the detector was not developed on (slalom-like walking with weak steps
+/// of one leg and many turns). Measured against INDIP: recall 0.861 (0.460 before), F1 0.664
+/// (0.530 before); the −185° Stereophoto turn is found.
+#[test]
+fn ha002_walking_is_found() {
+    let (s, _) = scores("HA_002", "INDIP");
+    assert!(s.recall() >= 0.85, "recall {:.3}", s.recall());
+    assert!(s.f1() >= 0.66, "F1 {:.3}", s.f1());
+    let (_, turns) = scores("HA_002", "Stereophoto");
+    assert_eq!((turns.found, turns.reference), (1, 1), "{turns:?}");
+}
+
+/// The same recording as canonical CSV, as AX6 `.cwa` and as `cwa-convert`'s CSV of that file
+/// (values rounded to 10⁻⁶, times to whole milliseconds): the same segments and the same counts.
+#[test]
+fn the_cwa_and_its_conversions_give_the_same_walking_and_counts() {
+    let config = corpus::config(&AmbulationParams::default());
+    let files = corpus::ANNOTATED
+        .iter()
+        .filter(|a| a.name.starts_with("HA_001_Test11"))
+        .map(|a| (a.name, corpus::analyse(a.file, a.mapping, &config)))
+        .collect::<Vec<_>>();
+    assert_eq!(files.len(), 3);
+    let (name0, r0) = &files[0];
+    for (name, r) in &files[1..] {
+        assert_eq!(r.counts, r0.counts, "{name} vs {name0}");
+        assert_eq!(
+            r.segments.len(),
+            r0.segments.len(),
+            "{name}: {:?}\nvs {:?}",
+            r.segments,
+            r0.segments
+        );
+        for (a, b) in r.segments.iter().zip(&r0.segments) {
+            assert!(
+                (a.start_s - b.start_s).abs() < 0.05 && (a.end_s - b.end_s).abs() < 0.05,
+                "{name}: {a:?} vs {b:?}"
+            );
+        }
+    }
+}
+
+/// The AX3 file (accelerometer only, placement unknown: strong steps only), read by the
+/// product's CWA reader and, as a cross-check, from OpenMovement's converter output (same
+/// segments, steps within 3). The walk is found (its two long blocks, ≈ 40–200 s and
+/// 395–562 s) and the steps detected are within 5 % of the 610 taken (measured 618: the
+/// blocks and a short bout of moving about before them; docs/ambulation.md).
 #[test]
 fn the_610_step_ax3_walk_is_found() {
     let (samples, _m) = mobilised::load_610_steps_cwa();
@@ -84,8 +137,6 @@ fn the_610_step_ax3_walk_is_found() {
             (a.start_s - b.start_s).abs() < 0.05 && (a.end_s - b.end_s).abs() < 0.05,
             "{a:?} vs {b:?}"
         );
-        // The reader places samples by the sector's fractional timestamp, the converter does not
-        // (and prints ms): bins differ slightly, a step or two may fall either way.
         assert!(a.steps.abs_diff(b.steps) <= 3, "{a:?} vs {b:?}");
     }
     let walking_s: f64 = segs.iter().map(|s| s.duration_s()).sum();
@@ -94,7 +145,7 @@ fn the_610_step_ax3_walk_is_found() {
     for s in &segs {
         println!("  {:7.2} – {:7.2} s  {:3} steps", s.start_s, s.end_s, s.steps);
     }
-    // The two walking blocks are covered (measured 96 % and 100 %; a 9 s break at 136–145 s)...
+    // The two walking blocks are covered (measured 93 % — a 9 s break at 136–145 s — and 96 %)...
     let covered = |a: f64, b: f64| -> f64 { segs.iter().map(|s| (s.end_s.min(b) - s.start_s.max(a)).max(0.0)).sum() };
     assert!(
         covered(40.0, 200.0) >= 0.9 * 160.0,

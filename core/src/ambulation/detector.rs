@@ -4,6 +4,8 @@ use super::filter::BandPass;
 use super::params::{AmbulationParams, ParamError};
 use super::segments::{SegmentAssembler, SegmentEvent};
 use super::steps::{PeakFinder, RunEvent, StepRuns};
+use super::threshold::StepThreshold;
+use super::trunk::{Trunk, TrunkBin};
 use super::wear::WearTracker;
 use crate::sample::Vec3;
 use std::collections::VecDeque;
@@ -18,9 +20,9 @@ use std::collections::VecDeque;
 /// inside/outside status, and [`pop_event`] yields segment starts and ends as they become
 /// final. The decision lags the newest sample by at most [`max_delay_s`].
 ///
-/// The gyroscope is accepted but not used: the acceleration alone separates walking from
-/// rides, rest and a sensor handled on a table on all the test data (the step rhythm is what
-/// vehicles and hands lack), and accelerometer-only loggers (AX3) must work the same way.
+/// The gyroscope corroborates weak steps (gait-band trunk rotation, [`StepThreshold`]) and
+/// keeps a walk going through a turn (rotation about the vertical, [`Trunk`]); without one
+/// (an accelerometer-only logger: zeros) only strong steps count and turns bridge nothing.
 ///
 /// [`decided_until_s`]: WalkingDetector::decided_until_s
 /// [`pop_event`]: WalkingDetector::pop_event
@@ -32,20 +34,35 @@ pub struct WalkingDetector {
     epoch_t0_s: f64,
     bin_index: u64,
     bin_end_s: f64,
-    /// Sum of the bin's acceleration vectors (the norm is taken of the bin mean: no square
-    /// root per sample, and vibration above the bin rate averages out before the norm).
-    sum_acc: Vec3,
-    count: u32,
-    last_norm: f64,
-    last_up: f64,
+    /// Weighted sums of the current bin and of the next one: acceleration x, y, z, its weight,
+    /// angular rate x, y, z, its weight (the norm is taken of the bin mean: no square root per
+    /// sample, and vibration above the bin rate averages out before the norm).
+    ///
+    /// A sample stands for the time from half-way to the previous sample to as far after it,
+    /// and a bin takes the share of that time that falls inside it. So the bin means change
+    /// continuously with the time stamps: a sample that sits on a bin edge (every fifth one
+    /// at 100 Hz) does not jump between bins when its time is rounded differently (the
+    /// 1 ms-rounded times of a converted file against those of the original).
+    cur: [f64; 8],
+    next: [f64; 8],
+    last_mean: Vec3,
+    last_gyr: Vec3,
     last_t_s: Option<f64>,
     // Per bin.
     band: BandPass,
     settled: bool,
     peaks: PeakFinder,
-    up_lp: f64,
-    up_alpha: f64,
-    prev_up: f64,
+    trunk: Trunk,
+    threshold: StepThreshold,
+    /// The previous bin's trunk figures (a peak is found one bin late).
+    prev_trunk: TrunkBin,
+    yaw_delay_s: f64,
+    /// Cosine of `posture_change_max_deg`.
+    posture_min_cos: f64,
+    /// Signed angle turned since the current turn began (rate above `turn_min_dps` in one
+    /// direction), degrees, and when it began (delay-corrected).
+    turned_deg: f64,
+    turn_began_s: f64,
     runs: StepRuns,
     run_events: VecDeque<RunEvent>,
     segments: SegmentAssembler,
@@ -62,17 +79,34 @@ impl WalkingDetector {
             epoch_t0_s: 0.0,
             bin_index: 0,
             bin_end_s: f64::NEG_INFINITY,
-            sum_acc: [0.0; 3],
-            count: 0,
-            last_norm: 1.0,
-            last_up: 1.0,
+            cur: [0.0; 8],
+            next: [0.0; 8],
+            last_mean: [0.0, 0.0, 1.0],
+            last_gyr: [0.0; 3],
             last_t_s: None,
             band: BandPass::new(p.band_low_hz, p.band_high_hz, fs),
             settled: false,
             peaks: PeakFinder::new(),
-            up_lp: 1.0,
-            up_alpha: 1.0 - (-p.bin_s / p.upright_tau_s).exp(),
-            prev_up: 1.0,
+            trunk: Trunk::new(
+                p.bin_s,
+                p.upright_tau_s,
+                p.posture_tau_s,
+                p.rotation_tau_s,
+                p.band_low_hz,
+                p.band_high_hz,
+                p.turn_lp_hz,
+            ),
+            threshold: StepThreshold::new(&p),
+            prev_trunk: TrunkBin {
+                rotation_rms_dps: 0.0,
+                yaw_dps: 0.0,
+                up_cos: 1.0,
+                posture_cos: 1.0,
+            },
+            posture_min_cos: p.posture_change_max_deg.to_radians().cos(),
+            yaw_delay_s: Trunk::yaw_delay_s(p.turn_lp_hz),
+            turned_deg: 0.0,
+            turn_began_s: 0.0,
             runs: StepRuns::new(&p),
             run_events: VecDeque::new(),
             segments: SegmentAssembler::new(&p),
@@ -88,7 +122,8 @@ impl WalkingDetector {
 
     /// The longest time between a sample and the moment its inside/outside status is final, s:
     /// merge gap + minimum segment + (min_steps − 1 + pad) longest step intervals (a run must
-    /// be accepted before its start is known) + two bins + the peak delay.
+    /// be accepted before its start is known) + two bins + the peak delay + twice the longest
+    /// a turn keeps a run alive after its last step or moves its start before its first step.
     pub fn max_delay_s(&self) -> f64 {
         let p = &self.p;
         p.merge_gap_s
@@ -96,6 +131,7 @@ impl WalkingDetector {
             + (p.min_steps as f64 - 1.0 + p.pad_steps) * p.max_interval_s()
             + 2.0 * p.bin_s
             + p.peak_delay_s
+            + 2.0 * p.turn_max_s
     }
 
     /// Every time strictly before this has its final status.
@@ -116,7 +152,7 @@ impl WalkingDetector {
     /// Feeds one body-frame sample. Samples must come in increasing time (a sample older than
     /// the previous one is ignored); a step longer than `max_gap_s` is a gap.
     #[inline]
-    pub fn push(&mut self, t_s: f64, acc_g: Vec3, _gyr_dps: Vec3) {
+    pub fn push(&mut self, t_s: f64, acc_g: Vec3, gyr_dps: Vec3) {
         if !t_s.is_finite() || self.finished {
             return;
         }
@@ -129,16 +165,36 @@ impl WalkingDetector {
             }
             Some(_) => {}
         }
-        while t_s >= self.bin_end_s {
+        // The sample's share of time: half the interval before it on each side (at most a bin).
+        // (After a gap the bin starts at this sample, and all of its share falls inside.)
+        let half_s = match self.last_t_s {
+            Some(last) if t_s > last => 0.5 * (t_s - last).min(self.p.bin_s),
+            _ => 0.0,
+        };
+        while t_s - half_s >= self.bin_end_s {
             self.close_bin();
         }
+        let f = if half_s > 0.0 {
+            ((self.bin_end_s - t_s) / (2.0 * half_s) + 0.5).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let g = 1.0 - f;
         if acc_g[0].is_finite() && acc_g[1].is_finite() && acc_g[2].is_finite() {
-            self.sum_acc = [
-                self.sum_acc[0] + acc_g[0],
-                self.sum_acc[1] + acc_g[1],
-                self.sum_acc[2] + acc_g[2],
-            ];
-            self.count += 1;
+            for k in 0..3 {
+                self.cur[k] += f * acc_g[k];
+                self.next[k] += g * acc_g[k];
+            }
+            self.cur[3] += f;
+            self.next[3] += g;
+        }
+        if gyr_dps[0].is_finite() && gyr_dps[1].is_finite() && gyr_dps[2].is_finite() {
+            for k in 0..3 {
+                self.cur[4 + k] += f * gyr_dps[k];
+                self.next[4 + k] += g * gyr_dps[k];
+            }
+            self.cur[7] += f;
+            self.next[7] += g;
         }
         self.wear.push(t_s, acc_g);
         self.last_t_s = Some(t_s);
@@ -148,28 +204,37 @@ impl WalkingDetector {
         self.epoch_t0_s = t_s;
         self.bin_index = 0;
         self.bin_end_s = t_s + self.p.bin_s;
-        self.sum_acc = [0.0; 3];
-        self.count = 0;
+        self.cur = [0.0; 8];
+        self.next = [0.0; 8];
         self.settled = false;
         self.peaks.reset();
+        self.trunk.reset();
+        self.threshold.reset();
+        self.turned_deg = 0.0;
         self.segments.start_epoch(t_s);
     }
 
     /// Closes the current bin and runs the per-bin chain.
     fn close_bin(&mut self) {
-        let (norm, up) = if self.count > 0 {
-            let k = 1.0 / self.count as f64;
-            let m = [self.sum_acc[0] * k, self.sum_acc[1] * k, self.sum_acc[2] * k];
-            let norm = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
-            let up = if norm > 0.0 { m[2] / norm } else { 0.0 };
-            (norm, up)
+        let c = &self.cur;
+        // A bin that holds (almost) no sample time keeps the previous values (a rate below
+        // 20 Hz, jitter).
+        let mean = if c[3] > 1e-6 {
+            let k = 1.0 / c[3];
+            [c[0] * k, c[1] * k, c[2] * k]
         } else {
-            (self.last_norm, self.last_up) // no sample in this bin (rate below 20 Hz, jitter)
+            self.last_mean
         };
-        self.last_norm = norm;
-        self.last_up = up;
-        self.sum_acc = [0.0; 3];
-        self.count = 0;
+        let gyr = if c[7] > 1e-6 {
+            let k = 1.0 / c[7];
+            [c[4] * k, c[5] * k, c[6] * k]
+        } else {
+            self.last_gyr
+        };
+        let norm = crate::sample::norm(mean);
+        self.last_mean = mean;
+        self.last_gyr = gyr;
+        self.cur = std::mem::replace(&mut self.next, [0.0; 8]);
         let bin_s = self.p.bin_s;
         let centre_s = self.epoch_t0_s + (self.bin_index as f64 + 0.5) * bin_s;
         self.bin_index += 1;
@@ -177,17 +242,38 @@ impl WalkingDetector {
 
         if !self.settled {
             self.band.settle(norm);
-            self.up_lp = up;
             self.settled = true;
         }
         let y = self.band.step(norm);
-        let up_prev_bin = self.prev_up;
-        self.up_lp += self.up_alpha * (up - self.up_lp);
-        self.prev_up = self.up_lp;
-        if let Some((off, _h)) = self.peaks.push(y, self.p.step_min_g) {
+        let trunk = self.trunk.step(mean, gyr);
+        let prev = std::mem::replace(&mut self.prev_trunk, trunk);
+        if let Some((off, h)) = self.peaks.push(y, self.threshold.floor_g()) {
             let t_peak = centre_s - bin_s + off * bin_s - self.p.peak_delay_s;
-            let upright = up_prev_bin >= self.p.upright_min_cos;
-            self.runs.on_peak(t_peak, upright, &mut self.run_events);
+            if self
+                .threshold
+                .judge(t_peak, h, prev.rotation_rms_dps, self.runs.in_run())
+            {
+                let upright = prev.up_cos >= self.p.upright_min_cos && prev.posture_cos >= self.posture_min_cos;
+                self.runs.on_peak(t_peak, h, upright, &mut self.run_events);
+            }
+        }
+        let turning = trunk.yaw_dps.abs() >= self.p.turn_min_dps && trunk.up_cos >= self.p.upright_min_cos;
+        let seen_s = centre_s - self.yaw_delay_s;
+        if !turning || trunk.yaw_dps * self.turned_deg < 0.0 {
+            self.turned_deg = 0.0;
+        }
+        if turning {
+            if self.turned_deg == 0.0 {
+                self.turn_began_s = seen_s;
+            }
+            self.turned_deg += trunk.yaw_dps * bin_s;
+            if self.turned_deg.abs() >= self.p.turn_min_deg {
+                self.runs.on_turning(self.turn_began_s, seen_s, &mut self.run_events);
+            } else {
+                self.runs.set_pending_turn(Some(self.turn_began_s));
+            }
+        } else {
+            self.runs.set_pending_turn(None);
         }
         // Every peak before this is known: the next one can be found at the next bin at the
         // earliest, half a bin before its centre, minus the delay correction.
@@ -206,7 +292,10 @@ impl WalkingDetector {
 
     /// Data stops after `last_s` and resumes at `next_s` (`+∞` at the end).
     fn gap(&mut self, last_s: f64, next_s: f64) {
-        if self.count > 0 {
+        if self.cur[3] + self.cur[7] > 0.0 || self.next[3] + self.next[7] > 0.0 {
+            self.close_bin();
+        }
+        if self.cur[3] + self.cur[7] > 0.0 {
             self.close_bin();
         }
         self.runs.close(&mut self.run_events);

@@ -59,7 +59,7 @@ impl Biquad {
 
     /// Sets the state as if `x` had been the input forever (no start-up transient for a
     /// constant input).
-    fn settle(&mut self, x: f64) {
+    pub(crate) fn settle(&mut self, x: f64) {
         let dc_gain = (self.b[0] + self.b[1] + self.b[2]) / (1.0 + self.a[0] + self.a[1]);
         let y = dc_gain * x;
         self.z[1] = self.b[2] * x - self.a[1] * y;

@@ -28,6 +28,8 @@ pub mod params;
 mod segments;
 mod steps;
 mod summary;
+mod threshold;
+mod trunk;
 pub mod wear;
 
 pub use detector::WalkingDetector;

@@ -25,15 +25,45 @@ pub struct AmbulationParams {
     pub band_high_hz: f64,
 
     // --- steps ---------------------------------------------------------------------------
-    /// Smallest peak of the band-passed acceleration norm that counts as a step candidate, g
-    /// (default 0.08 g). Lower-back walking peaks are 0.1–0.3 g; a seated passenger's
-    /// road vibration in the step band stays well below (typically < 0.03 g RMS).
+    /// Smallest peak of the band-passed acceleration norm that is a step on its own (a
+    /// **strong** step, the only kind an accelerometer-only logger has), g (default 0.08 g).
+    /// Lower-back peaks of comfortable walking are 0.1–0.4 g; a seated passenger's road
+    /// vibration in the step band stays well below (typically < 0.03 g RMS).
     pub step_min_g: f64,
+    /// Smallest peak that is a step while the trunk rotates in the gait band by at least
+    /// `gait_rotation_min_dps` (a **weak** step), g (default 0.025 g): slow (0.4 m/s),
+    /// shuffling, rollator-supported and severely impaired gait has lower-back step peaks of
+    /// 0.02–0.06 g.
+    pub weak_step_min_g: f64,
+    /// A peak must reach this share of the recent peak level to be a step (default 0.25):
+    /// removes the secondary bumps between the steps of vigorous gait, and lets the threshold
+    /// follow the person's own step amplitude (after Paraschiv-Ionescu et al. 2019). The
+    /// leading candidates of a run below this share of its highest one are weight shifts of
+    /// gait initiation, not its first steps.
+    pub step_rel: f64,
+    /// Decay time constant of the recent peak level, s (default 1.5 s: about three steps).
+    pub level_tau_s: f64,
+    /// Gait-band (`band_low_hz`–`band_high_hz`) trunk angular rate, RMS, that corroborates weak
+    /// steps, °/s (default 6 °/s). Walking rotates the lower trunk by ±4–10° at stride and step
+    /// frequency (10–40 °/s RMS); a seated passenger or a sensor on a table shows a few °/s at
+    /// most. Without a gyroscope (zeros) only strong steps count.
+    pub gait_rotation_min_dps: f64,
+    /// The weak step height is at least this share of the person's own step level (default
+    /// 0.3; see `person_steps`).
+    pub person_rel: f64,
+    /// Steps over which the person's step level is averaged (default 100, about a minute of
+    /// walking): the mean height of the steps of their accepted walks.
+    pub person_steps: f64,
+    /// Averaging time constant of the gait-band rotation, s (default 1.0 s).
+    pub rotation_tau_s: f64,
+    /// Inside an accepted run the absolute step heights are multiplied by this (default 0.75):
+    /// hysteresis, so one weaker step does not break a walk.
+    pub continue_factor: f64,
     /// Highest step rate, Hz (default 3.0 Hz): candidates closer than 1/3 s to the previous
     /// step are ignored (a double peak of one heel strike).
     pub step_max_hz: f64,
-    /// Lowest step rate, Hz (default 0.6 Hz): a pause longer than 1/0.6 ≈ 1.67 s ends a run
-    /// of steps.
+    /// Lowest step rate, Hz (default 0.5 Hz = 30 steps/min, below the slowest cadences of
+    /// impaired gait, ~40–60 steps/min): a pause longer than 2 s ends a run of steps.
     pub step_min_hz: f64,
     /// Steps a run needs before it is accepted as walking (default 4 = two strides, the
     /// Mobilise-D walking-bout minimum).
@@ -50,6 +80,22 @@ pub struct AmbulationParams {
     /// many after its last (default 0.25).
     pub pad_steps: f64,
 
+    // --- turns ---------------------------------------------------------------------------
+    /// Rate about the vertical above which the trunk is turning, °/s (default 20 °/s, a 90°
+    /// turn in 4.5 s; stride sway is removed by the low-pass below first).
+    pub turn_min_dps: f64,
+    /// A turn (rotation above `turn_min_dps` in one direction) keeps a walk alive once it has
+    /// turned this far, degrees (default 45°): shifting weight and looking around while
+    /// standing rock the trunk back and forth without turning it.
+    pub turn_min_deg: f64,
+    /// Low-pass corner of the vertical rate, Hz (default 0.4 Hz): removes the stride-frequency
+    /// yaw sway of gait (0.5–1 Hz), keeps turns (1–5 s long).
+    pub turn_lp_hz: f64,
+    /// Turning keeps an accepted run of steps alive up to this long after its last step, s
+    /// (default 6 s: a 180° turn on the spot at 30 °/s): a turn with few clear step peaks
+    /// belongs to the walk around it. 0 disables.
+    pub turn_max_s: f64,
+
     // --- posture ---------------------------------------------------------------------------
     /// Smallest cosine between the body vertical (body z after mounting) and the measured
     /// gravity direction for a step to count (default 0.5, i.e. at most 60° of tilt). Rejects
@@ -59,6 +105,14 @@ pub struct AmbulationParams {
     /// Time constant of the low-pass that estimates the gravity direction for the upright
     /// check, s (default 1.0 s).
     pub upright_tau_s: f64,
+    /// Largest change of the trunk's tilt for a step to count, degrees (default 20°): the
+    /// gravity direction of the last second against that of the last `posture_tau_s`. Sitting
+    /// down, standing up and bending tilt the lower trunk by 30–90° within a second or two
+    /// and shake it in the step band; walking, also on slopes and stairs, keeps its tilt.
+    /// 180 disables.
+    pub posture_change_max_deg: f64,
+    /// Time constant of the slow gravity low-pass of the posture-change test, s (default 4 s).
+    pub posture_tau_s: f64,
 
     // --- segments --------------------------------------------------------------------------
     /// Walking runs separated by at most this are merged into one segment, s (default 3.0 s,
@@ -96,14 +150,28 @@ impl Default for AmbulationParams {
             band_low_hz: 0.5,
             band_high_hz: 3.0,
             step_min_g: 0.08,
+            weak_step_min_g: 0.025,
+            step_rel: 0.25,
+            level_tau_s: 1.5,
+            gait_rotation_min_dps: 6.0,
+            person_rel: 0.3,
+            person_steps: 100.0,
+            rotation_tau_s: 1.0,
+            continue_factor: 0.75,
             step_max_hz: 3.0,
-            step_min_hz: 0.6,
+            step_min_hz: 0.5,
             min_steps: 4,
             max_interval_cv: 0.4,
             peak_delay_s: 0.075,
             pad_steps: 0.25,
+            turn_min_dps: 20.0,
+            turn_min_deg: 45.0,
+            turn_lp_hz: 0.4,
+            turn_max_s: 6.0,
             upright_min_cos: 0.5,
             upright_tau_s: 1.0,
+            posture_change_max_deg: 20.0,
+            posture_tau_s: 4.0,
             merge_gap_s: 3.0,
             min_segment_s: 1.5,
             max_gap_s: 0.5,
@@ -143,10 +211,19 @@ impl AmbulationParams {
             ("band_low_hz", self.band_low_hz),
             ("band_high_hz", self.band_high_hz),
             ("step_min_g", self.step_min_g),
+            ("weak_step_min_g", self.weak_step_min_g),
+            ("level_tau_s", self.level_tau_s),
+            ("gait_rotation_min_dps", self.gait_rotation_min_dps),
+            ("rotation_tau_s", self.rotation_tau_s),
+            ("person_steps", self.person_steps),
+            ("turn_min_dps", self.turn_min_dps),
+            ("turn_lp_hz", self.turn_lp_hz),
             ("step_max_hz", self.step_max_hz),
             ("step_min_hz", self.step_min_hz),
             ("max_interval_cv", self.max_interval_cv),
             ("upright_tau_s", self.upright_tau_s),
+            ("posture_tau_s", self.posture_tau_s),
+            ("posture_change_max_deg", self.posture_change_max_deg),
             ("max_gap_s", self.max_gap_s),
             ("nonwear_window_s", self.nonwear_window_s),
             ("nonwear_max_sd_g", self.nonwear_max_sd_g),
@@ -158,6 +235,10 @@ impl AmbulationParams {
         }
         let non_negative = [
             ("peak_delay_s", self.peak_delay_s),
+            ("step_rel", self.step_rel),
+            ("person_rel", self.person_rel),
+            ("turn_min_deg", self.turn_min_deg),
+            ("turn_max_s", self.turn_max_s),
             ("pad_steps", self.pad_steps),
             ("merge_gap_s", self.merge_gap_s),
             ("min_segment_s", self.min_segment_s),
@@ -177,14 +258,24 @@ impl AmbulationParams {
                 "must be below half the bin rate (1 / (2 bin_s))",
             );
         }
+        if self.turn_lp_hz >= nyquist {
+            return err(
+                "turn_lp_hz",
+                self.turn_lp_hz,
+                "must be below half the bin rate (1 / (2 bin_s))",
+            );
+        }
+        if !(self.continue_factor.is_finite() && self.continue_factor > 0.0 && self.continue_factor <= 1.0) {
+            return err("continue_factor", self.continue_factor, "must be in (0, 1]");
+        }
         if self.band_low_hz >= self.band_high_hz {
             return err("band_low_hz", self.band_low_hz, "must be below band_high_hz");
         }
         if self.step_min_hz >= self.step_max_hz {
             return err("step_min_hz", self.step_min_hz, "must be below step_max_hz");
         }
-        if self.min_steps < 2 {
-            return err("min_steps", self.min_steps as f64, "must be at least 2");
+        if self.min_steps < 2 || self.min_steps as usize > super::steps::MAX_CANDIDATES {
+            return err("min_steps", self.min_steps as f64, "must be 2 to 16");
         }
         if !(-1.0..=1.0).contains(&self.upright_min_cos) {
             return err("upright_min_cos", self.upright_min_cos, "must be a cosine in −1..=1");

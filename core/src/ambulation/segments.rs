@@ -146,6 +146,12 @@ impl SegmentAssembler {
                 }
                 self.confirm_if_long();
             }
+            RunEvent::Turning { end_s } => {
+                if let Some(o) = &mut self.open {
+                    o.end_s = o.end_s.max(end_s);
+                }
+                self.confirm_if_long();
+            }
             RunEvent::Closed { end_s } => {
                 if let Some(o) = &mut self.open {
                     o.end_s = o.end_s.max(end_s);

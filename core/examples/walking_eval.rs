@@ -126,6 +126,7 @@ fn main() {
         }
     }
     synthetic_day(&params, &mut groups);
+    simulated(&params, &mut groups);
     println!(
         "\nPOOLED per group | P R F1 vs INDIP | P R F1 vs Stereophoto | turns found | 90° precision | non-walking s/min"
     );
@@ -219,6 +220,70 @@ fn synthetic_day(params: &AmbulationParams, groups: &mut BTreeMap<&str, Pool>) {
     g.turns = g.turns.add(&t);
     g.nonwalk_ref_s += e.non_walking.reference_s;
     g.nonwalk_det_s += e.non_walking.detected_s;
+}
+
+/// The simulated gaits and non-walking activities (core/src/sim/activities.rs).
+fn simulated(params: &AmbulationParams, groups: &mut BTreeMap<&str, Pool>) {
+    use rotometer_core::ambulation::evaluation::ReferenceTurn;
+    for case in rotometer_core::sim::activities::cases(1) {
+        let meta = RecordingMeta {
+            source: case.name.into(),
+            has_gyroscope: true,
+            ..RecordingMeta::default()
+        };
+        let mut src = VecSource::new(meta, case.samples);
+        // The cases are in the body frame: the study's mounting of the belt sensor is given
+        // (automatic detection would take the bag's tilted sensor for an upright one).
+        let config = rotometer_core::pipeline::AnalysisConfig {
+            mounting: "x,y,z".parse().expect("a mounting"),
+            ..corpus::config(params)
+        };
+        let report = analyze(&mut src, &config, &mut NoObserver).unwrap();
+        let reference = WalkingReference {
+            standard: None,
+            walking_bouts: case.truth.walking.clone(),
+            turns: case
+                .truth
+                .turns
+                .iter()
+                .map(|&(s, e, a)| ReferenceTurn {
+                    start_s: s,
+                    end_s: e,
+                    angle_deg: a,
+                })
+                .collect(),
+        };
+        let e = evaluate_report(&report, &reference, EvaluationOptions::default());
+        let t = e.turns.unwrap_or_default();
+        let s = scores(&e.sample_wise);
+        let steps: u64 = report.segments.iter().filter_map(|s| s.steps).sum();
+        println!(
+            "sim {:<30} | {} | steps {steps}/{} | {}/{} | {}/{} | {:.2} | {}/{}",
+            case.name,
+            prf(Some(s)),
+            case.truth.steps,
+            t.found,
+            t.reference,
+            t.true_events,
+            t.events,
+            e.non_walking.detected_s_per_min,
+            report.counts["90"].left,
+            report.counts["90"].right
+        );
+        let g = groups
+            .entry(if case.group == "gait" {
+                "sim gaits"
+            } else {
+                "sim non-walking"
+            })
+            .or_default();
+        if !case.truth.walking.is_empty() {
+            g.indip = add(g.indip, s);
+        }
+        g.turns = g.turns.add(&t);
+        g.nonwalk_ref_s += e.non_walking.reference_s;
+        g.nonwalk_det_s += e.non_walking.detected_s;
+    }
 }
 
 /// The AX3 walk of 610 steps (accelerometer only: the detector alone, no counting).

@@ -92,7 +92,7 @@ impl WalkingDetector {
                 p.upright_tau_s,
                 p.posture_tau_s,
                 p.rotation_tau_s,
-                p.band_low_hz,
+                p.rotation_band_low_hz,
                 p.band_high_hz,
                 p.turn_lp_hz,
             ),

@@ -43,7 +43,7 @@ pub struct AmbulationParams {
     pub step_rel: f64,
     /// Decay time constant of the recent peak level, s (default 1.5 s: about three steps).
     pub level_tau_s: f64,
-    /// Gait-band (`band_low_hz`–`band_high_hz`) trunk angular rate, RMS, that corroborates weak
+    /// Gait-band (`rotation_band_low_hz`–`band_high_hz`) trunk angular rate, RMS, that corroborates weak
     /// steps, °/s (default 6 °/s). Walking rotates the lower trunk by ±4–10° at stride and step
     /// frequency (10–40 °/s RMS); a seated passenger or a sensor on a table shows a few °/s at
     /// most. Without a gyroscope (zeros) only strong steps count.
@@ -54,6 +54,10 @@ pub struct AmbulationParams {
     /// Steps over which the person's step level is averaged (default 100, about a minute of
     /// walking): the mean height of the steps of their accepted walks.
     pub person_steps: f64,
+    /// Low corner of the band of the trunk rotation that corroborates weak steps, Hz (default
+    /// 0.25 Hz): pelvic yaw and roll sway run at the stride frequency, half the cadence — 0.4 Hz
+    /// at 48 steps/min. The high corner is `band_high_hz`.
+    pub rotation_band_low_hz: f64,
     /// Averaging time constant of the gait-band rotation, s (default 1.0 s).
     pub rotation_tau_s: f64,
     /// Inside an accepted run the absolute step heights are multiplied by this (default 0.75):
@@ -156,6 +160,7 @@ impl Default for AmbulationParams {
             gait_rotation_min_dps: 6.0,
             person_rel: 0.3,
             person_steps: 100.0,
+            rotation_band_low_hz: 0.25,
             rotation_tau_s: 1.0,
             continue_factor: 0.75,
             step_max_hz: 3.0,
@@ -215,6 +220,7 @@ impl AmbulationParams {
             ("level_tau_s", self.level_tau_s),
             ("gait_rotation_min_dps", self.gait_rotation_min_dps),
             ("rotation_tau_s", self.rotation_tau_s),
+            ("rotation_band_low_hz", self.rotation_band_low_hz),
             ("person_steps", self.person_steps),
             ("turn_min_dps", self.turn_min_dps),
             ("turn_lp_hz", self.turn_lp_hz),
@@ -256,6 +262,13 @@ impl AmbulationParams {
                 "band_high_hz",
                 self.band_high_hz,
                 "must be below half the bin rate (1 / (2 bin_s))",
+            );
+        }
+        if self.rotation_band_low_hz >= self.band_high_hz {
+            return err(
+                "rotation_band_low_hz",
+                self.rotation_band_low_hz,
+                "must be below band_high_hz",
             );
         }
         if self.turn_lp_hz >= nyquist {

@@ -44,8 +44,8 @@ pub(crate) struct Trunk {
 
 impl Trunk {
     /// `bin_s`: bin width; `upright_tau_s`, `posture_tau_s`: gravity low-passes;
-    /// `rotation_tau_s`: averaging of the gait-band rotation; band corners as the
-    /// acceleration's; `turn_lp_hz`: low-pass of the vertical rate.
+    /// `rotation_tau_s`: averaging of the gait-band rotation, whose band corners follow;
+    /// `turn_lp_hz`: low-pass of the vertical rate.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn new(
         bin_s: f64,

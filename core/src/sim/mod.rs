@@ -10,14 +10,19 @@
 //! - [`truth`]: the [`GroundTruth`] document;
 //! - [`csv_writer`]: the canonical CSV writer; [`source`]: the simulator as a `SampleSource`;
 //! - [`presets`]: `walk`, `day24h`, `paper-path`;
-//! - [`day`]: a synthetic day with a car ride and a sensor on a table (ambulation tests).
+//! - [`day`]: a synthetic day with a car ride and a sensor on a table (ambulation tests);
+//! - [`gaits`], [`activities`]: slow, shuffling, frozen, rollator, asymmetric and impaired
+//!   gaits and the activities that are not walking, one recording each with ground truth
+//!   (walking-detector evaluation).
 //!
 //! Deterministic: the same scenario (including its seed) gives bit-identical output.
 //! User documentation: `docs/simulator.md`.
 
+pub mod activities;
 pub mod csv_writer;
 pub mod day;
 pub mod gait;
+pub mod gaits;
 pub mod generator;
 pub mod magnetic;
 mod noise;

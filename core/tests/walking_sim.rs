@@ -1,0 +1,62 @@
+//! The walking detector on the simulated gaits and non-walking activities
+//! (`core/src/sim/activities.rs`), through the whole pipeline (IMU, ambulation on, the belt
+//! mounting given): every gait is found, every turn of at least 80° gets its quarter turn,
+//! no quarter turn is counted that was not made, and nothing else is walking.
+//!
+//! Measured (`cargo run --release -p rotometer-core --example walking_eval`): sample-wise
+//! recall 0.974–1.000 and F1 0.987–0.999 per gait (the slowest, severe MS, lowest), 34 of 34
+//! turns, 51 of 51 quarter turns true, 0.00 s/min of walking in every activity.
+
+use rotometer_core::ambulation::evaluation::report::{EvaluationOptions, evaluate_report};
+use rotometer_core::ambulation::evaluation::{ReferenceTurn, WalkingReference};
+use rotometer_core::orientation::Method;
+use rotometer_core::pipeline::{AnalysisConfig, NoObserver, analyze};
+use rotometer_core::recording::RecordingMeta;
+use rotometer_core::source::VecSource;
+
+#[test]
+fn simulated_gaits_are_walking_with_their_turns_and_activities_are_not() {
+    let config = AnalysisConfig {
+        method: Some(Method::Imu),
+        mounting: "x,y,z".parse().unwrap(),
+        ..AnalysisConfig::default()
+    };
+    for case in rotometer_core::sim::activities::cases(1) {
+        let meta = RecordingMeta {
+            source: case.name.into(),
+            has_gyroscope: true,
+            ..RecordingMeta::default()
+        };
+        let mut src = VecSource::new(meta, case.samples);
+        let report = analyze(&mut src, &config, &mut NoObserver).unwrap();
+        let reference = WalkingReference {
+            standard: None,
+            walking_bouts: case.truth.walking.clone(),
+            turns: case
+                .truth
+                .turns
+                .iter()
+                .map(|&(start_s, end_s, angle_deg)| ReferenceTurn {
+                    start_s,
+                    end_s,
+                    angle_deg,
+                })
+                .collect(),
+        };
+        let e = evaluate_report(&report, &reference, EvaluationOptions::default());
+        println!(
+            "{}: P {:.3} R {:.3} F1 {:.3}, turns {:?}, non-walking {:.2} s/min",
+            case.name, e.sample_wise.precision, e.sample_wise.recall, e.sample_wise.f1, e.turns, e.non_walking.detected_s_per_min
+        );
+        if case.group == "gait" {
+            assert!(e.sample_wise.recall >= 0.97, "{}: recall {:.3}", case.name, e.sample_wise.recall);
+            assert!(e.sample_wise.f1 >= 0.98, "{}: F1 {:.3}", case.name, e.sample_wise.f1);
+            let t = e.turns.unwrap();
+            assert_eq!(t.found, t.reference, "{}: {t:?}", case.name);
+            assert_eq!(t.true_events, t.events, "{}: {t:?}", case.name);
+        } else {
+            assert_eq!(e.detected_walking_s, 0.0, "{}: {:?}", case.name, report.segments);
+            assert!(report.turns.is_empty(), "{}: {:?}", case.name, report.turns);
+        }
+    }
+}

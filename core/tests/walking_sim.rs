@@ -46,10 +46,20 @@ fn simulated_gaits_are_walking_with_their_turns_and_activities_are_not() {
         let e = evaluate_report(&report, &reference, EvaluationOptions::default());
         println!(
             "{}: P {:.3} R {:.3} F1 {:.3}, turns {:?}, non-walking {:.2} s/min",
-            case.name, e.sample_wise.precision, e.sample_wise.recall, e.sample_wise.f1, e.turns, e.non_walking.detected_s_per_min
+            case.name,
+            e.sample_wise.precision,
+            e.sample_wise.recall,
+            e.sample_wise.f1,
+            e.turns,
+            e.non_walking.detected_s_per_min
         );
         if case.group == "gait" {
-            assert!(e.sample_wise.recall >= 0.97, "{}: recall {:.3}", case.name, e.sample_wise.recall);
+            assert!(
+                e.sample_wise.recall >= 0.97,
+                "{}: recall {:.3}",
+                case.name,
+                e.sample_wise.recall
+            );
             assert!(e.sample_wise.f1 >= 0.98, "{}: F1 {:.3}", case.name, e.sample_wise.f1);
             let t = e.turns.unwrap();
             assert_eq!(t.found, t.reference, "{}: {t:?}", case.name);

@@ -29,6 +29,8 @@ enum Command {
     Info(cli::info::Args),
     /// Validate recordings against a known reference path (the paper's Table 2).
     Validate(cli::validate::Args),
+    /// Score the walking segments of an analysis against annotated reference walking bouts.
+    EvaluateWalking(cli::evaluate_walking::Args),
     /// Run the study server.
     Serve(cli::serve::Args),
     /// Manage API tokens.
@@ -48,6 +50,7 @@ fn main() -> std::process::ExitCode {
         Command::Convert(a) => cli::convert::run(a),
         Command::Info(a) => cli::info::run(a),
         Command::Validate(a) => cli::validate::run(a),
+        Command::EvaluateWalking(a) => cli::evaluate_walking::run(a),
         Command::Serve(a) => cli::serve::run(a),
         Command::Token(a) => cli::token::run(a),
         Command::Healthcheck(a) => cli::healthcheck::run(a),

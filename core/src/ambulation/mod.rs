@@ -34,7 +34,7 @@ pub mod wear;
 
 pub use detector::WalkingDetector;
 pub use gate::{GatedSample, SegmentGate};
-pub use params::{AmbulationParams, ParamError};
+pub use params::{AmbulationParams, ParamError, ParamsJsonError};
 pub use segments::{SegmentEvent, WalkingSegment};
 pub use summary::{AmbulationSummary, LevelRates};
 pub use wear::{NonWear, WearTracker};

@@ -8,8 +8,12 @@ use serde::{Deserialize, Serialize};
 
 /// Parameters of [`WalkingDetector`](super::WalkingDetector). All times in seconds, all
 /// accelerations in g, frequencies in Hz.
+///
+/// In JSON (`--ambulation-params FILE.json`, the analysis configuration's `ambulation_params`)
+/// every field is optional and takes its default; an unknown field is refused, so a misspelt
+/// parameter cannot silently leave its default in place.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct AmbulationParams {
     // --- signal conditioning -------------------------------------------------------------
     /// Width of the fixed-rate bins the raw samples are averaged into, s (default 0.05 s =
@@ -197,7 +201,27 @@ pub struct ParamError {
     pub reason: &'static str,
 }
 
+/// Why a JSON parameter set cannot be used: the field (its JSON path) and the reason.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParamsJsonError {
+    #[error("field '{path}': {reason}")]
+    Json { path: String, reason: String },
+    #[error(transparent)]
+    Invalid(#[from] ParamError),
+}
+
 impl AmbulationParams {
+    /// Reads and checks a parameter set from JSON (missing fields take their defaults).
+    pub fn from_json(text: &str) -> Result<Self, ParamsJsonError> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let p: Self = serde_path_to_error::deserialize(de).map_err(|e| ParamsJsonError::Json {
+            path: e.path().to_string(),
+            reason: e.inner().to_string(),
+        })?;
+        p.validate()?;
+        Ok(p)
+    }
+
     /// Shortest step interval, s.
     pub fn min_interval_s(&self) -> f64 {
         1.0 / self.step_max_hz
@@ -319,6 +343,23 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(p.validate().unwrap_err().name, "min_steps");
+    }
+
+    #[test]
+    fn json_errors_name_the_field() {
+        let e = AmbulationParams::from_json(r#"{"merge_gap_s": "long"}"#).unwrap_err();
+        assert!(
+            matches!(&e, ParamsJsonError::Json { path, .. } if path == "merge_gap_s"),
+            "{e}"
+        );
+        let e = AmbulationParams::from_json(r#"{"merge_gap": 4}"#).unwrap_err();
+        assert!(e.to_string().contains("merge_gap"), "an unknown field is refused: {e}");
+        let e = AmbulationParams::from_json(r#"{"step_min_hz": 5}"#).unwrap_err();
+        assert!(
+            matches!(&e, ParamsJsonError::Invalid(p) if p.name == "step_min_hz"),
+            "{e}"
+        );
+        assert_eq!(AmbulationParams::from_json("{}").unwrap(), AmbulationParams::default());
     }
 
     #[test]

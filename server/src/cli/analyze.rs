@@ -55,6 +55,18 @@ pub struct Args {
     /// count over all data.
     #[arg(long, default_value = "on")]
     pub ambulation: rotometer_core::ambulation::AmbulationMode,
+    /// Walking-detector parameters (JSON, the `AmbulationParams` of docs/ambulation.md: any
+    /// subset, missing ones take their defaults), for a study's population. The report's
+    /// `ambulation.params` records the set used.
+    #[arg(long, value_name = "FILE.json")]
+    pub ambulation_params: Option<PathBuf>,
+}
+
+/// Reads a walking-parameter file; errors name the file and the field.
+pub fn read_ambulation_params(path: &std::path::Path) -> anyhow::Result<rotometer_core::ambulation::AmbulationParams> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    rotometer_core::ambulation::AmbulationParams::from_json(&text)
+        .with_context(|| format!("{}: not a usable set of ambulation parameters", path.display()))
 }
 
 fn parse_bias(s: &str) -> Result<GyroBiasMode, String> {
@@ -76,6 +88,10 @@ impl Args {
             }
             None => None,
         };
+        let ambulation_params = match &self.ambulation_params {
+            Some(p) => read_ambulation_params(p)?,
+            None => Default::default(),
+        };
         Ok(AnalysisConfig {
             method: self.method,
             beta: self.beta,
@@ -85,6 +101,7 @@ impl Args {
             heading_rate_hz: self.heading_rate_hz,
             max_gap_s: self.max_gap_s,
             ambulation: self.ambulation,
+            ambulation_params,
             ..AnalysisConfig::default()
         })
     }
@@ -107,12 +124,33 @@ impl<W: Write> Observer for HeadingCsv<W> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let report = report(&args)?;
+    // Buffered: stdout is line-buffered, and the pretty JSON has a line per heading value — a
+    // whole day's report (432 000 values at 5 Hz) went out in as many `write` calls.
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
+    if args.json {
+        serde_json::to_writer_pretty(&mut out, &report)?;
+        writeln!(out)?;
+    } else {
+        write_table(&mut out, &report)?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// Analyses the recording the arguments name (writing `--heading-out` on the way).
+pub fn report(args: &Args) -> anyhow::Result<AnalysisReport> {
     if let Some(out) = &args.heading_out {
-        let inputs: Vec<&std::path::Path> = [Some(&args.file), args.mapping.as_ref(), args.calibration.as_ref()]
-            .into_iter()
-            .flatten()
-            .map(|p| p.as_path())
-            .collect();
+        let inputs: Vec<&std::path::Path> = [
+            Some(&args.file),
+            args.mapping.as_ref(),
+            args.calibration.as_ref(),
+            args.ambulation_params.as_ref(),
+        ]
+        .into_iter()
+        .flatten()
+        .map(|p| p.as_path())
+        .collect();
         super::input::refuse_overwriting_input("--heading-out", out, &inputs)?;
     }
     let config = args.config()?;
@@ -152,17 +190,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => analyze(&mut source, &config, &mut NoObserver)?,
     };
-    // Buffered: stdout is line-buffered, and the pretty JSON has a line per heading value — a
-    // whole day's report (432 000 values at 5 Hz) went out in as many `write` calls.
-    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
-    if args.json {
-        serde_json::to_writer_pretty(&mut out, &report)?;
-        writeln!(out)?;
-    } else {
-        write_table(&mut out, &report)?;
-    }
-    out.flush()?;
-    Ok(())
+    Ok(report)
 }
 
 /// The human-readable summary.
@@ -195,6 +223,20 @@ pub fn write_table(out: &mut impl Write, r: &AnalysisReport) -> std::io::Result<
         writeln!(out, "warning [{}]: {}", w.kind, w.message)?;
     }
     writeln!(out, "{} segment(s), {} turn event(s)", r.segments.len(), r.turns.len())?;
+    if let Some(a) = &r.ambulation {
+        writeln!(
+            out,
+            "walking {:.1} s ({} steps) of {:.1} s worn{}",
+            a.walking_s,
+            a.steps,
+            a.wear_s,
+            if a.walking_too_short {
+                " — too little walking for a laterality estimate"
+            } else {
+                ""
+            }
+        )?;
+    }
     writeln!(out, "{:>6} {:>6} {:>6} {:>7}", "level", "left", "right", "LI")?;
     // The counts are keyed by the level's text (JSON object keys), which sorts "90" last.
     let mut levels: Vec<_> = r.counts.iter().collect();

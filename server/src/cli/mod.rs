@@ -4,6 +4,7 @@ pub mod analyze;
 pub mod bench;
 pub mod calibrate;
 pub mod convert;
+pub mod evaluate_walking;
 pub mod healthcheck;
 pub mod info;
 pub mod input;

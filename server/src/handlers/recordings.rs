@@ -35,15 +35,38 @@ pub struct AnalysisOptions {
     pub gyro_bias: Option<String>,
     /// `on` (default): count turns only inside detected walking segments; `off`: over all data.
     pub ambulation: Option<String>,
+    /// Walking-detector parameters (`AmbulationParams`, docs/ambulation.md; any subset, the rest
+    /// take their defaults): a JSON object in a re-analysis body, the same object as JSON text
+    /// in an upload's query.
+    #[serde(default, deserialize_with = "ambulation_params_object_or_text")]
+    #[param(value_type = Option<String>)]
+    #[schema(value_type = Option<Object>)]
+    pub ambulation_params: Option<rotometer_core::ambulation::AmbulationParams>,
     /// File name to record (uploads; default none).
     pub file_name: Option<String>,
+}
+
+/// `ambulation_params` as a JSON object (request bodies) or as JSON text (query strings), read
+/// with the same checks as `rotometer analyze --ambulation-params`: the error names the field.
+fn ambulation_params_object_or_text<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Option<rotometer_core::ambulation::AmbulationParams>, D::Error> {
+    let v = Option::<serde_json::Value>::deserialize(d)?;
+    let text = match v {
+        None | Some(serde_json::Value::Null) => return Ok(None),
+        Some(serde_json::Value::String(s)) => s,
+        Some(other) => other.to_string(),
+    };
+    rotometer_core::ambulation::AmbulationParams::from_json(&text)
+        .map(Some)
+        .map_err(|e| serde::de::Error::custom(format!("ambulation_params: {e}")))
 }
 
 /// The analysis configuration a job stores (without the profile, which is chosen at run time).
 /// It starts from the pipeline's defaults — the same as `rotometer analyze` without flags — and
 /// each option given replaces the matching `analyze` flag (`--method`, `--beta`, `--mounting`,
-/// `--gyro-bias`, `--ambulation`), so a result equals `rotometer analyze --json` with those
-/// flags.
+/// `--gyro-bias`, `--ambulation`, `--ambulation-params`), so a result equals
+/// `rotometer analyze --json` with those flags.
 pub fn build_config(opts: &AnalysisOptions, device_mounting: Option<&str>) -> ApiResult<AnalysisConfig> {
     let mut c = AnalysisConfig::default();
     if let Some(m) = opts.method.as_deref() {
@@ -75,6 +98,11 @@ pub fn build_config(opts: &AnalysisOptions, device_mounting: Option<&str>) -> Ap
     };
     if let Some(a) = opts.ambulation.as_deref() {
         c.ambulation = a.parse().map_err(ApiError::bad_request)?;
+    }
+    if let Some(p) = &opts.ambulation_params {
+        p.validate()
+            .map_err(|e| ApiError::bad_request(format!("ambulation_params: {e}")))?;
+        c.ambulation_params = p.clone();
     }
     Ok(c)
 }
@@ -453,7 +481,7 @@ pub async fn reanalyze(
     let Json(opts) = opts?;
     if opts.device.is_some() || opts.file_name.is_some() {
         return Err(ApiError::bad_request(
-            "a re-analysis takes method, beta, mounting, gyro_bias and ambulation only",
+            "a re-analysis takes method, beta, mounting, gyro_bias, ambulation and ambulation_params only",
         ));
     }
     let device = match &r.device_id {
@@ -526,4 +554,42 @@ pub async fn delete(State(st): State<AppState>, auth: Auth, Path(rec): Path<Stri
         st.objects.drop_if_orphan(&st.pool, &*st.store, &k).await;
     }
     Ok(StatusCode::NO_CONTENT)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ambulation_params_reach_the_job_config_from_a_body_and_from_a_query() {
+        // A re-analysis body: a JSON object.
+        let body: AnalysisOptions =
+            serde_json::from_str(r#"{"ambulation": "on", "ambulation_params": {"merge_gap_s": 5.0}}"#).unwrap();
+        let c = build_config(&body, None).unwrap();
+        assert_eq!(c.ambulation_params.merge_gap_s, 5.0);
+        assert_eq!(
+            c.ambulation_params.min_steps,
+            AnalysisConfig::default().ambulation_params.min_steps
+        );
+        // An upload's query: the same object as JSON text.
+        let query = |q: &str| {
+            let uri: axum::http::Uri = format!("/upload?{q}").parse().unwrap();
+            axum::extract::Query::<AnalysisOptions>::try_from_uri(&uri).map(|q| q.0)
+        };
+        let q = query("ambulation_params=%7B%22weak_step_min_g%22%3A0.04%7D").unwrap();
+        assert_eq!(build_config(&q, None).unwrap().ambulation_params.weak_step_min_g, 0.04);
+        // The job stores it, so the worker analyses with it.
+        let stored: AnalysisConfig = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+        assert_eq!(stored.ambulation_params, c.ambulation_params);
+        // Errors name the field.
+        let e = serde_json::from_str::<AnalysisOptions>(r#"{"ambulation_params": {"merge_gap_s": -1}}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("merge_gap_s"), "{e}");
+        let e = query("ambulation_params=%7B%22nope%22%3A1%7D").unwrap_err().body_text();
+        assert!(e.contains("nope"), "{e}");
+        // Absent: the defaults.
+        let none: AnalysisOptions = serde_json::from_str("{}").unwrap();
+        assert_eq!(build_config(&none, None).unwrap().ambulation_params, Default::default());
+    }
 }

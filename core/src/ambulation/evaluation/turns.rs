@@ -17,8 +17,8 @@ use serde::Serialize;
 /// The counter level scored, degrees.
 pub const LEVEL_DEG: u32 = 90;
 
-/// Turn scores of one recording (or pooled).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+/// Turn scores of one recording (or pooled). In JSON with the two shares beside the counts.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TurnScores {
     /// Reference turns of at least the minimum angle.
     pub reference: usize,
@@ -47,6 +47,7 @@ impl TurnScores {
             0.0
         }
     }
+    /// Sums the scores of several recordings.
     pub fn add(&self, o: &TurnScores) -> TurnScores {
         TurnScores {
             reference: self.reference + o.reference,
@@ -54,6 +55,20 @@ impl TurnScores {
             events: self.events + o.events,
             true_events: self.true_events + o.true_events,
         }
+    }
+}
+
+impl Serialize for TurnScores {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("TurnScores", 6)?;
+        st.serialize_field("reference", &self.reference)?;
+        st.serialize_field("found", &self.found)?;
+        st.serialize_field("found_share", &self.found_share())?;
+        st.serialize_field("events", &self.events)?;
+        st.serialize_field("true_events", &self.true_events)?;
+        st.serialize_field("precision", &self.precision())?;
+        st.end()
     }
 }
 

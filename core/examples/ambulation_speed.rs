@@ -41,8 +41,16 @@ fn measure(name: &str, n: usize, reps: usize, mut f: impl FnMut()) {
 }
 
 fn main() {
-    let (samples, _) = day::day(100.0, 3);
-    println!("{} samples (synthetic day at 100 Hz)", samples.len());
+    // 50 Hz is the paper's rate and the whole-day benchmark's (`rotometer bench`): the cost per
+    // 50 ms bin weighs more per sample there.
+    for rate_hz in [100.0, 50.0] {
+        run(rate_hz);
+    }
+}
+
+fn run(rate_hz: f64) {
+    let (samples, _) = day::day(rate_hz, 3);
+    println!("{} samples (synthetic day at {rate_hz} Hz)", samples.len());
     measure("detector", samples.len(), 60, || {
         let mut det = WalkingDetector::new(AmbulationParams::default()).unwrap();
         for s in &samples {

@@ -25,6 +25,8 @@ struct Pool {
     indip: Option<SampleScores>,
     stereo: Option<SampleScores>,
     turns: TurnScores,
+    /// The turns with ambulation off (real recordings).
+    turns_off: TurnScores,
     nonwalk_ref_s: f64,
     nonwalk_det_s: f64,
 }
@@ -87,6 +89,13 @@ fn main() {
         let nw = evaluate_report(&report, &both, opts).non_walking;
         let t = stereo.turns.unwrap_or_default();
         let q = report.counts["90"];
+        // The same turns with ambulation off: what the heading finds without the gate.
+        let off_config = rotometer_core::pipeline::AnalysisConfig {
+            ambulation: rotometer_core::ambulation::AmbulationMode::Off,
+            ..config.clone()
+        };
+        let off = corpus::analyse(a.file, a.mapping, &off_config);
+        let t_off = evaluate_report(&off, &rs, opts).turns.unwrap_or_default();
         println!(
             "{:<34} | {} | {} | {}/{} | {}/{} | {}/{} | {:.2} | {}/{}",
             a.name,
@@ -106,6 +115,12 @@ fn main() {
             print!(" [{:.1}–{:.1} {}]", s.start_s, s.end_s, s.steps.unwrap_or(0));
         }
         println!();
+        if t.reference > 0 {
+            println!(
+                "   ambulation off: Stereophoto turns found {}/{}, 90° precision {}/{}",
+                t_off.found, t_off.reference, t_off.true_events, t_off.events
+            );
+        }
         if let Some(it) = indip.turns {
             println!(
                 "   INDIP turns ≥80° found {}/{}, 90° precision {}/{}",
@@ -120,6 +135,7 @@ fn main() {
             g.stereo = add(g.stereo, scores(&stereo.sample_wise));
         }
         g.turns = g.turns.add(&t);
+        g.turns_off = g.turns_off.add(&t_off);
         if has_i || has_s {
             g.nonwalk_ref_s += nw.reference_s;
             g.nonwalk_det_s += nw.detected_s;
@@ -137,6 +153,7 @@ fn main() {
             all.indip = g.indip.map(|s| all.indip.map(|a| a.add(&s)).unwrap_or(s));
             all.stereo = g.stereo.map(|s| all.stereo.map(|a| a.add(&s)).unwrap_or(s));
             all.turns = all.turns.add(&g.turns);
+            all.turns_off = all.turns_off.add(&g.turns_off);
             all.nonwalk_ref_s += g.nonwalk_ref_s;
             all.nonwalk_det_s += g.nonwalk_det_s;
         }
@@ -146,8 +163,21 @@ fn main() {
 }
 
 fn print_pool(name: &str, g: &Pool) {
+    let off = if g.turns_off.reference > 0 {
+        format!(
+            " | ambulation off: {}/{} ({:.2}), {}/{} ({:.2})",
+            g.turns_off.found,
+            g.turns_off.reference,
+            g.turns_off.found_share(),
+            g.turns_off.true_events,
+            g.turns_off.events,
+            g.turns_off.precision()
+        )
+    } else {
+        String::new()
+    };
     println!(
-        "{name:<30} | {} | {} | {}/{} ({:.2}) | {}/{} ({:.2}) | {:.2}",
+        "{name:<30} | {} | {} | {}/{} ({:.2}) | {}/{} ({:.2}) | {:.2}{off}",
         prf(g.indip),
         prf(g.stereo),
         g.turns.found,

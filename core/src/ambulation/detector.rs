@@ -30,6 +30,8 @@ use std::collections::VecDeque;
 #[derive(Debug, Clone)]
 pub struct WalkingDetector {
     p: AmbulationParams,
+    /// `max_gap_s` with the rounding slack of [`crate::checks::gap_limit_s`].
+    gap_limit_s: f64,
     // Binning (relative to the current stretch's first sample).
     epoch_t0_s: f64,
     bin_index: u64,
@@ -76,6 +78,7 @@ impl WalkingDetector {
         p.validate()?;
         let fs = 1.0 / p.bin_s;
         Ok(Self {
+            gap_limit_s: crate::checks::gap_limit_s(p.max_gap_s),
             epoch_t0_s: 0.0,
             bin_index: 0,
             bin_end_s: f64::NEG_INFINITY,
@@ -93,16 +96,10 @@ impl WalkingDetector {
                 p.posture_tau_s,
                 p.rotation_tau_s,
                 p.rotation_band_low_hz,
-                p.band_high_hz,
                 p.turn_lp_hz,
             ),
             threshold: StepThreshold::new(&p),
-            prev_trunk: TrunkBin {
-                rotation_rms_dps: 0.0,
-                yaw_dps: 0.0,
-                up_cos: 1.0,
-                posture_cos: 1.0,
-            },
+            prev_trunk: TrunkBin::UPRIGHT,
             posture_min_cos: p.posture_change_max_deg.to_radians().cos(),
             yaw_delay_s: Trunk::yaw_delay_s(p.turn_lp_hz),
             turned_deg: 0.0,
@@ -159,7 +156,7 @@ impl WalkingDetector {
         match self.last_t_s {
             None => self.start_epoch(t_s),
             Some(last) if t_s < last => return,
-            Some(last) if t_s - last > crate::checks::gap_limit_s(self.p.max_gap_s) => {
+            Some(last) if t_s - last > self.gap_limit_s => {
                 self.gap(last, t_s);
                 self.start_epoch(t_s);
             }
@@ -174,27 +171,28 @@ impl WalkingDetector {
         while t_s - half_s >= self.bin_end_s {
             self.close_bin();
         }
-        let f = if half_s > 0.0 {
-            ((self.bin_end_s - t_s) / (2.0 * half_s) + 0.5).clamp(0.0, 1.0)
+        let x = if (acc_g[0] + acc_g[1] + acc_g[2] + gyr_dps[0] + gyr_dps[1] + gyr_dps[2]).is_finite() {
+            [
+                acc_g[0], acc_g[1], acc_g[2], 1.0, gyr_dps[0], gyr_dps[1], gyr_dps[2], 1.0,
+            ]
         } else {
-            1.0
+            // (Rare: a channel is missing or broken; the other one still counts.)
+            let fin = |v: Vec3| v[0].is_finite() && v[1].is_finite() && v[2].is_finite();
+            let (a, wa) = if fin(acc_g) { (acc_g, 1.0) } else { ([0.0; 3], 0.0) };
+            let (g, wg) = if fin(gyr_dps) { (gyr_dps, 1.0) } else { ([0.0; 3], 0.0) };
+            [a[0], a[1], a[2], wa, g[0], g[1], g[2], wg]
         };
-        let g = 1.0 - f;
-        if acc_g[0].is_finite() && acc_g[1].is_finite() && acc_g[2].is_finite() {
-            for k in 0..3 {
-                self.cur[k] += f * acc_g[k];
-                self.next[k] += g * acc_g[k];
+        if t_s + half_s <= self.bin_end_s {
+            // The common case: the sample's time lies wholly inside the current bin.
+            for k in 0..8 {
+                self.cur[k] += x[k];
             }
-            self.cur[3] += f;
-            self.next[3] += g;
-        }
-        if gyr_dps[0].is_finite() && gyr_dps[1].is_finite() && gyr_dps[2].is_finite() {
-            for k in 0..3 {
-                self.cur[4 + k] += f * gyr_dps[k];
-                self.next[4 + k] += g * gyr_dps[k];
+        } else {
+            let f = ((self.bin_end_s - t_s) / (2.0 * half_s) + 0.5).clamp(0.0, 1.0);
+            for k in 0..8 {
+                self.cur[k] += f * x[k];
+                self.next[k] += (1.0 - f) * x[k];
             }
-            self.cur[7] += f;
-            self.next[7] += g;
         }
         self.wear.push(t_s, acc_g);
         self.last_t_s = Some(t_s);
@@ -251,13 +249,13 @@ impl WalkingDetector {
             let t_peak = centre_s - bin_s + off * bin_s - self.p.peak_delay_s;
             if self
                 .threshold
-                .judge(t_peak, h, prev.rotation_rms_dps, self.runs.in_run())
+                .judge(t_peak, h, prev.rotation_rms_dps(), self.runs.in_run())
             {
-                let upright = prev.up_cos >= self.p.upright_min_cos && prev.posture_cos >= self.posture_min_cos;
+                let upright = prev.up_cos() >= self.p.upright_min_cos && prev.posture_cos() >= self.posture_min_cos;
                 self.runs.on_peak(t_peak, h, upright, &mut self.run_events);
             }
         }
-        let turning = trunk.yaw_dps.abs() >= self.p.turn_min_dps && trunk.up_cos >= self.p.upright_min_cos;
+        let turning = trunk.yaw_dps.abs() >= self.p.turn_min_dps && trunk.up_cos() >= self.p.upright_min_cos;
         let seen_s = centre_s - self.yaw_delay_s;
         if !turning || trunk.yaw_dps * self.turned_deg < 0.0 {
             self.turned_deg = 0.0;

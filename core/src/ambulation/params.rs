@@ -47,7 +47,7 @@ pub struct AmbulationParams {
     pub step_rel: f64,
     /// Decay time constant of the recent peak level, s (default 1.5 s: about three steps).
     pub level_tau_s: f64,
-    /// Gait-band (`rotation_band_low_hz`–`band_high_hz`) trunk angular rate, RMS, that corroborates weak
+    /// Gait-band (above `rotation_band_low_hz`) trunk angular rate, RMS, that corroborates weak
     /// steps, °/s (default 6 °/s). Walking rotates the lower trunk by ±4–10° at stride and step
     /// frequency (10–40 °/s RMS); a seated passenger or a sensor on a table shows a few °/s at
     /// most. Without a gyroscope (zeros) only strong steps count.
@@ -58,9 +58,9 @@ pub struct AmbulationParams {
     /// Steps over which the person's step level is averaged (default 100, about a minute of
     /// walking): the mean height of the steps of their accepted walks.
     pub person_steps: f64,
-    /// Low corner of the band of the trunk rotation that corroborates weak steps, Hz (default
+    /// High-pass corner of the trunk rotation that corroborates weak steps, Hz (default
     /// 0.25 Hz): pelvic yaw and roll sway run at the stride frequency, half the cadence — 0.4 Hz
-    /// at 48 steps/min. The high corner is `band_high_hz`.
+    /// at 48 steps/min; turns and the gyroscope offset are slower.
     pub rotation_band_low_hz: f64,
     /// Averaging time constant of the gait-band rotation, s (default 1.0 s).
     pub rotation_tau_s: f64,

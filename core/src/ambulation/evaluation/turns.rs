@@ -8,7 +8,10 @@
 //! **Precision** is judged only where the reference annotates turns (its walking bouts,
 //! widened by the tolerance): each 90° event there is true when it overlaps a reference turn
 //! of the same direction that still has room for it. A turn of `a` degrees has room for
-//! `max(1, ⌊(|a| + 10) / 80⌋)` events (a 180° turn crosses the 80° threshold twice).
+//! `max(1, ⌊(|a| + angle_tol) / 80⌋)` events: the counter emits one event per 80° turned, and
+//! the belt sensor's heading change over a turn differs from a camera's by up to
+//! `angle_tol` = 20° (measured on HA_001: largest error 20.5°, `real_ha001_turns.rs`), so a
+//! 147° turn may honestly give two.
 
 use super::reference::ReferenceTurn;
 use crate::counter::{Direction, TurnEvent};
@@ -16,6 +19,8 @@ use serde::Serialize;
 
 /// The counter level scored, degrees.
 pub const LEVEL_DEG: u32 = 90;
+/// How far the belt sensor's heading change over a turn may exceed the reference's, degrees.
+pub const ANGLE_TOL_DEG: f64 = 20.0;
 
 /// Turn scores of one recording (or pooled). In JSON with the two shares beside the counts.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -107,7 +112,7 @@ pub fn score_turns(
     }
     let mut room: Vec<usize> = reference
         .iter()
-        .map(|r| (((r.angle_deg.abs() + 10.0) / 80.0).floor() as usize).max(1))
+        .map(|r| (((r.angle_deg.abs() + ANGLE_TOL_DEG) / 80.0).floor() as usize).max(1))
         .collect();
     for e in quarter {
         if !coverage
@@ -154,12 +159,12 @@ mod tests {
 
     #[test]
     fn turns_are_found_by_direction_and_overlap() {
-        let refs = [rt(10.0, 12.0, 95.0), rt(20.0, 23.0, -185.0), rt(30.0, 31.0, 40.0)];
+        let refs = [rt(10.0, 12.0, 95.0), rt(20.0, 23.0, -165.0), rt(30.0, 31.0, 40.0)];
         let evs = [
             ev(10.5, 11.8, Direction::Left),
             ev(20.0, 21.5, Direction::Right),
             ev(21.5, 22.9, Direction::Right),
-            ev(21.0, 22.0, Direction::Right), // a third one in a 185° turn: no room
+            ev(21.0, 22.0, Direction::Right), // a third one in a 165° turn: no room
             ev(24.5, 25.0, Direction::Left),  // nothing there
             ev(50.0, 51.0, Direction::Left),  // outside coverage: not judged
         ];

@@ -20,8 +20,8 @@ use std::collections::VecDeque;
 /// inside/outside status, and [`pop_event`] yields segment starts and ends as they become
 /// final. The decision lags the newest sample by at most [`max_delay_s`].
 ///
-/// The gyroscope corroborates weak steps (gait-band trunk rotation, [`StepThreshold`]) and
-/// keeps a walk going through a turn (rotation about the vertical, [`Trunk`]); without one
+/// The gyroscope corroborates weak steps (gait-band trunk rotation, `threshold.rs`) and
+/// keeps a walk going through a turn (rotation about the vertical, `trunk.rs`); without one
 /// (an accelerometer-only logger: zeros) only strong steps count and turns bridge nothing.
 ///
 /// [`decided_until_s`]: WalkingDetector::decided_until_s

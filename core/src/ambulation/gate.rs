@@ -28,7 +28,7 @@ struct Span {
 /// Holds `(t_s, heading_deg)` samples until a [`WalkingDetector`] has decided them, then
 /// releases them in order with their status.
 ///
-/// The queue holds at most [`WalkingDetector::max_delay_s`] of samples (≈ 1 000 samples of 16
+/// The queue holds at most [`WalkingDetector::max_delay_s`] of samples (≈ 2 300 samples of 16
 /// bytes at 100 Hz with the default parameters).
 #[derive(Debug, Clone, Default)]
 pub struct SegmentGate {

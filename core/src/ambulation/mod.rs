@@ -2,14 +2,18 @@
 //!
 //! In a day-long recording most rotation is not walking: the car or tram turns while the
 //! passenger sits, the sensor lies on a table and is turned by hand. Turns are counted only
-//! inside **walking segments** detected from the body-frame accelerometer:
+//! inside **walking segments** detected from the body-frame accelerometer and gyroscope:
 //!
-//! 1. samples are averaged into 50 ms bins (`bin_s`); the norm of each bin's mean acceleration goes
-//!    through a 0.5–3 Hz band-pass ([`filter`]);
-//! 2. peaks of the band-passed norm above `step_min_g` are step candidates, kept while the trunk
-//!    is upright (`upright_min_cos`); candidates closer than 1/`step_max_hz` are one step;
+//! 1. samples are averaged into 50 ms bins (`bin_s`, each sample's time shared between the bins
+//!    it overlaps); the norm of each bin's mean acceleration goes through a 0.5–3 Hz band-pass
+//!    ([`filter`]); the bins' rates give the trunk's gait-band rotation, its rate about the
+//!    vertical and its tilt (`trunk`);
+//! 2. peaks of the band-passed norm are steps by a threshold that adapts to the person and the
+//!    bout (`threshold`): strong alone, weak with trunk rotation, relative to the recent peak
+//!    level and to the person's own step height, while the trunk is upright and keeps its tilt;
 //! 3. steps closer than 1/`step_min_hz` form runs; a run of `min_steps` steps whose intervals
-//!    are rhythmic (`max_interval_cv`) is walking ([`steps`]);
+//!    are rhythmic (`max_interval_cv`, a missed step allowed) is walking; a turn keeps a run
+//!    alive and starts a run that sets off from it ([`steps`]);
 //! 4. runs within `merge_gap_s` merge into one segment; segments shorter than `min_segment_s`
 //!    are dropped ([`segments`]);
 //! 5. long motionless stretches are non-wear ([`wear`]).
@@ -17,8 +21,9 @@
 //! Everything streams with bounded memory: the pipeline pushes each body-frame sample into a
 //! [`WalkingDetector`] and each heading sample into a [`SegmentGate`], which releases the
 //! heading samples, in order, with "inside segment" and "segment start" flags once they are
-//! decided — at most [`WalkingDetector::max_delay_s`] (≈ 10 s with the defaults) later.
-//! [`Ambulation`] bundles the two. See docs/ambulation.md for the figures on real data.
+//! decided — at most [`WalkingDetector::max_delay_s`] (≈ 23 s with the defaults) later.
+//! [`Ambulation`] bundles the two. [`evaluation`] scores segments and turns against annotated
+//! references. See docs/ambulation.md for the figures on real and simulated data.
 
 mod detector;
 pub mod evaluation;

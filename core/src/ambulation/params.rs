@@ -25,7 +25,7 @@ pub struct AmbulationParams {
     /// changes and slow vehicle accelerations from the acceleration norm.
     pub band_low_hz: f64,
     /// Low-pass corner of the step band, Hz (default 3.0 Hz): keeps the step fundamental
-    /// (0.6–3 Hz) and removes impact ringing and engine/road vibration.
+    /// (0.5–3 Hz) and removes impact ringing and engine/road vibration.
     pub band_high_hz: f64,
 
     // --- steps ---------------------------------------------------------------------------

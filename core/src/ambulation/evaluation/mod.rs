@@ -1,5 +1,5 @@
 //! Scoring walking detection against annotated reference data: time-wise (sample-wise)
-//! agreement and bout matches ([`scores`]), the reference file ([`reference`]), the reference
+//! agreement and bout matches (`scores`), the reference file ([`reference`](mod@reference)), the reference
 //! turns found by the counters ([`turns`]), and all of it for one analysis report
 //! ([`report`], what `rotometer evaluate-walking` prints).
 

@@ -4,8 +4,9 @@
 //! no quarter turn is counted that was not made, and nothing else is walking.
 //!
 //! Measured (`cargo run --release -p rotometer-core --example walking_eval`): sample-wise
-//! recall 0.974–1.000 and F1 0.987–0.999 per gait (the slowest, severe MS, lowest), 34 of 34
-//! turns, 51 of 51 quarter turns true, 0.00 s/min of walking in every activity.
+//! recall 0.974–1.000 and F1 0.987–0.999 per gait (the slowest, severe MS, lowest; a slow walk
+//! after a brisk one 0.987), 40 of 40 turns, 59 of 59 quarter turns true, 0.00 s/min of walking
+//! in every activity.
 
 use rotometer_core::ambulation::evaluation::report::{EvaluationOptions, evaluate_report};
 use rotometer_core::ambulation::evaluation::{ReferenceTurn, WalkingReference};

@@ -53,7 +53,7 @@ pub struct AmbulationParams {
     /// most. Without a gyroscope (zeros) only strong steps count.
     pub gait_rotation_min_dps: f64,
     /// The weak step height is at least this share of the person's own step level (default
-    /// 0.3; see `person_steps`).
+    /// 0.3; see `person_steps`), but at most half of `step_min_g` (a brisk walker also strolls).
     pub person_rel: f64,
     /// Steps over which the person's step level is averaged (default 100, about a minute of
     /// walking): the mean height of the steps of their accepted walks.

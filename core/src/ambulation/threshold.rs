@@ -16,7 +16,7 @@
 //!
 //! The weak height also follows the **person**: it is at least `person_rel` of the person's
 //! own step level (an average of the step heights of their accepted walks, over about
-//! `person_steps` steps). A person whose walking steps are 0.04 g walks with 0.03 g steps; a
+//! `person_steps` steps), up to half the strong height. A person whose walking steps are 0.04 g walks with 0.03 g steps; a
 //! person who walks with 0.25 g steps and makes a few 0.03 g peaks while standing and shifting
 //! weight is not walking then. Before the first walk the weak height alone applies.
 //!
@@ -84,7 +84,13 @@ impl StepThreshold {
             return false;
         }
         let f = if in_run { self.continue_factor } else { 1.0 };
-        let weak = self.weak_g.max(self.person_rel * self.person_g) * f;
+        // At most half the strong height: the same person strolls slowly after a brisk walk,
+        // and their brisk steps must not hide the slow ones (simulated: recall 0.60 without
+        // the cap, 0.99 with it).
+        let weak = self
+            .weak_g
+            .max((self.person_rel * self.person_g).min(0.5 * self.strong_g))
+            * f;
         let step = h_g >= self.strong_g * f || (h_g >= weak && rotation_dps >= self.rotation_min_dps);
         if step && in_run {
             self.person_n = (self.person_n + 1.0).min(self.person_steps);

@@ -44,8 +44,11 @@ pub struct Case {
 enum Piece {
     /// Standing still (postural sway) for a duration, trunk leaning forward by degrees.
     Stand(f64, f64),
-    /// A walk of a gait preset: duration, turns, freezes (offset, duration).
+    /// A walk of the case's gait: duration, turns, freezes (offset, duration).
     Walk(f64, &'static [WalkTurn], &'static [(f64, f64)]),
+    /// A walk of another gait preset (the same person walking differently): preset, duration,
+    /// turns.
+    WalkAs(&'static str, f64, &'static [WalkTurn]),
     /// A turn on the spot while standing, with a few small shuffling steps: duration, angle.
     SpotTurn(f64, f64),
     Car(f64),
@@ -113,7 +116,23 @@ pub fn cases(seed: u64) -> Vec<Case> {
         ],
         seed + 21,
     ));
-    let none = GaitSpec::preset("healthy").expect("a known preset");
+    // The same person strolling slowly after a brisk walk: their step height learnt from the
+    // brisk walk must not hide the slow one.
+    let healthy = GaitSpec::preset("healthy").expect("a known preset");
+    out.push(build(
+        "brisk-then-slow",
+        "gait",
+        &healthy,
+        &[
+            Piece::Stand(10.0, 0.0),
+            Piece::Walk(60.0, TURNS, &[]),
+            Piece::Stand(10.0, 0.0),
+            Piece::WalkAs("slow", 60.0, TURNS),
+            Piece::Stand(10.0, 0.0),
+        ],
+        seed + 22,
+    ));
+    let none = healthy;
     let activities: [(&'static str, Piece); 9] = [
         ("car-ride", Piece::Car(300.0)),
         ("tram-ride-standing", Piece::Tram(300.0)),
@@ -139,13 +158,20 @@ fn build(name: &'static str, group: &'static str, spec: &GaitSpec, pieces: &[Pie
     for p in pieces {
         let start = t0;
         let n = match *p {
-            Piece::Walk(d, turns, freezes) => {
+            Piece::Walk(..) | Piece::WalkAs(..) => {
+                let (spec, d, turns, freezes) = match *p {
+                    Piece::WalkAs(name, d, turns) => {
+                        (GaitSpec::preset(name).expect("a known preset"), d, turns, &[][..])
+                    }
+                    Piece::Walk(d, turns, freezes) => (spec.clone(), d, turns, freezes),
+                    _ => unreachable!("matched above"),
+                };
                 let plan = WalkPlan {
                     duration_s: d,
                     turns,
                     freezes,
                 };
-                truth.steps += walk(&mut samples, &mut rng, spec, t0, RATE_HZ, &plan);
+                truth.steps += walk(&mut samples, &mut rng, &spec, t0, RATE_HZ, &plan);
                 // The bout from the first to the last step (the gait ramps up over 1 s).
                 let bout = (t0 + 0.5, t0 + d - 0.5);
                 match truth.walking.last_mut() {
@@ -414,7 +440,7 @@ mod tests {
     #[test]
     fn every_case_has_samples_in_order_and_gaits_have_truth() {
         let all = cases(3);
-        assert_eq!(all.len(), GaitSpec::NAMES.len() + 2 + 9);
+        assert_eq!(all.len(), GaitSpec::NAMES.len() + 3 + 9);
         for c in &all {
             assert!(!c.samples.is_empty(), "{}", c.name);
             assert!(c.samples.windows(2).all(|w| w[1].t_s > w[0].t_s), "{} times", c.name);

@@ -71,3 +71,41 @@ fn simulated_gaits_are_walking_with_their_turns_and_activities_are_not() {
         }
     }
 }
+
+/// The streaming gate on every simulated case (turns that keep walks open and move their
+/// starts back included): every sample released once, in order, with flags matching the final
+/// segments, never held longer than the detector's delay bound.
+#[test]
+fn the_gate_stays_exact_and_within_its_delay_bound_on_every_case() {
+    use rotometer_core::ambulation::{Ambulation, AmbulationParams};
+    for case in rotometer_core::sim::activities::cases(2) {
+        let mut amb = Ambulation::new(AmbulationParams::default()).unwrap();
+        let bound = amb.detector().max_delay_s();
+        let (mut released, mut worst) = (Vec::with_capacity(case.samples.len()), 0.0f64);
+        for s in &case.samples {
+            amb.push(s.t_s, s.acc_g, s.gyr_dps, 0.0);
+            while let Some(g) = amb.pop() {
+                released.push(g);
+            }
+            worst = worst.max(amb.gate().pending_span_s());
+        }
+        amb.finish();
+        while let Some(g) = amb.pop() {
+            released.push(g);
+        }
+        assert!(worst <= bound, "{}: held {worst:.2} s > {bound:.2} s", case.name);
+        assert_eq!(released.len(), case.samples.len(), "{}", case.name);
+        let segs = amb.segments().to_vec();
+        for (g, s) in released.iter().zip(&case.samples) {
+            assert_eq!(g.t_s, s.t_s, "{}", case.name);
+            let inside = segs.iter().any(|seg| g.t_s >= seg.start_s && g.t_s <= seg.end_s);
+            assert_eq!(g.inside, inside, "{} at {} s: {segs:?}", case.name, g.t_s);
+        }
+        assert_eq!(
+            released.iter().filter(|g| g.segment_start).count(),
+            segs.len(),
+            "{}",
+            case.name
+        );
+    }
+}

@@ -23,19 +23,6 @@ async fn ambulation_params_reach_upload_and_reanalysis() {
     let params_file = dir.path().join("params.json");
     std::fs::write(&params_file, params.to_string()).unwrap();
 
-    // A bad parameter is refused before the body is taken, naming the field.
-    let bad = c
-        .put_bytes(
-            &format!(
-                "{}?method=imu&ambulation_params=%7B%22merge_gap_s%22%3A-1%7D",
-                fx.upload_path(&fx.participant_a)
-            ),
-            bytes.clone(),
-        )
-        .await;
-    assert_eq!(bad.status, 400, "{}", bad.text);
-    assert!(bad.text.contains("merge_gap_s"), "{}", bad.text);
-
     // Upload with the parameters in the query.
     let query: String = params.to_string().bytes().map(|b| format!("%{b:02X}")).collect();
     let up = c
@@ -94,4 +81,18 @@ async fn ambulation_params_reach_upload_and_reanalysis() {
         .await;
     assert_eq!(bad.status, 400, "{}", bad.text);
     assert!(bad.text.contains("merge_gapp_s"), "{}", bad.text);
+
+    // A bad parameter on an upload is refused before the body is read, naming the field (a
+    // small body, so that the early answer cannot race the client's writing into a broken
+    // pipe; and last, as the server closes that connection).
+    let bad = c
+        .put_bytes(
+            &format!(
+                "{}?method=imu&ambulation_params=%7B%22merge_gap_s%22%3A-1%7D",
+                fx.upload_path(&fx.participant_b)
+            ),
+            bytes[..4096].to_vec(),
+        )
+        .await;
+    assert!(bad.problem(400).contains("merge_gap_s"), "{}", bad.text);
 }

@@ -156,7 +156,6 @@ fn build(name: &'static str, group: &'static str, spec: &GaitSpec, pieces: &[Pie
     let mut truth = CaseTruth::default();
     let mut t0 = 0.0;
     for p in pieces {
-        let start = t0;
         let n = match *p {
             Piece::Walk(..) | Piece::WalkAs(..) => {
                 let (spec, d, turns, freezes) = match *p {
@@ -201,7 +200,6 @@ fn build(name: &'static str, group: &'static str, spec: &GaitSpec, pieces: &[Pie
             Piece::Table(d) => table(&mut samples, &mut rng, t0, d),
             Piece::Bag(d) => bag(&mut samples, &mut rng, t0, d),
         };
-        let _ = start;
         t0 += (n * RATE_HZ).round() / RATE_HZ;
     }
     Case {

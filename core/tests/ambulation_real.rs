@@ -62,7 +62,7 @@ fn scores(group: &str, standard: &str) -> (SampleScores, TurnScores) {
 }
 
 /// HA_001 (three recordings) against INDIP. Measured: recall 0.908 (0.883 before), precision
-/// 0.654, F1 0.760 (0.827 before). The segments are longer than INDIP's bouts by design: a walk
+/// 0.656, F1 0.762 (0.827 before). The segments are longer than INDIP's bouts by design: a walk
 /// that sets off with a turn starts at the turn, short walks of 5–6 clear steps that INDIP leaves
 /// out are walking, and in Test 5 the subject walks on past the reference's coverage
 /// (docs/ambulation.md).
@@ -80,13 +80,13 @@ fn ha001_walking_is_found() {
 }
 
 /// HA_002, the subject the detector was not developed on (slalom-like walking with weak steps
-/// of one leg and many turns). Measured against INDIP: recall 0.861 (0.460 before), F1 0.664
+/// of one leg and many turns). Measured against INDIP: recall 1.000 (0.460 before), F1 0.729
 /// (0.530 before); the −185° Stereophoto turn is found.
 #[test]
 fn ha002_walking_is_found() {
     let (s, _) = scores("HA_002", "INDIP");
-    assert!(s.recall() >= 0.85, "recall {:.3}", s.recall());
-    assert!(s.f1() >= 0.66, "F1 {:.3}", s.f1());
+    assert!(s.recall() >= 0.99, "recall {:.3}", s.recall());
+    assert!(s.f1() >= 0.72, "F1 {:.3}", s.f1());
     let (_, turns) = scores("HA_002", "Stereophoto");
     assert_eq!((turns.found, turns.reference), (1, 1), "{turns:?}");
 }

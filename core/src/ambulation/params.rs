@@ -53,7 +53,9 @@ pub struct AmbulationParams {
     /// most. Without a gyroscope (zeros) only strong steps count.
     pub gait_rotation_min_dps: f64,
     /// The weak step height is at least this share of the person's own step level (default
-    /// 0.3; see `person_steps`), but at most half of `step_min_g` (a brisk walker also strolls).
+    /// 0.2; see `person_steps`), but at most half of `step_min_g` (a brisk walker also strolls).
+    /// The mean covers both legs, and after a stroke the paretic side's lower-back step peaks
+    /// can be a fifth of the other side's.
     pub person_rel: f64,
     /// Steps over which the person's step level is averaged (default 100, about a minute of
     /// walking): the mean height of the steps of their accepted walks.
@@ -162,7 +164,7 @@ impl Default for AmbulationParams {
             step_rel: 0.25,
             level_tau_s: 1.5,
             gait_rotation_min_dps: 6.0,
-            person_rel: 0.3,
+            person_rel: 0.2,
             person_steps: 100.0,
             rotation_band_low_hz: 0.25,
             rotation_tau_s: 1.0,

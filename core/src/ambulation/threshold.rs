@@ -131,6 +131,7 @@ mod tests {
         let p = AmbulationParams::default();
         let mut th = StepThreshold::new(&p);
         let weak = 1.2 * p.weak_step_min_g;
+        assert!(weak < p.person_rel * 0.25 && weak < 0.5 * p.step_min_g);
         // A vigorous walker: 0.25 g steps for a minute.
         for k in 0..120 {
             assert!(th.judge(k as f64 * 0.5, 0.25, 20.0, true));

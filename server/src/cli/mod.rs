@@ -5,6 +5,7 @@ pub mod backup;
 pub mod bench;
 pub mod calibrate;
 pub mod convert;
+pub mod evaluate_walking;
 pub mod healthcheck;
 pub mod info;
 pub mod input;

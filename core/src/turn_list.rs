@@ -8,14 +8,16 @@
 //!    average over `smooth_s` (1 s: one stride, which cancels the trunk's yaw oscillation of
 //!    ±5–10° at the stride frequency but keeps a turn's rise);
 //! 2. the turn rate is the smoothed heading's slope; a turn runs while the rate keeps one sign
-//!    and stays above `edge_rate_dps` (5 °/s), and its start and end are where the rate rises
-//!    above and falls back below that value;
+//!    and stays above `edge_rate_dps` (5 °/s);
 //! 3. pieces of one direction less than `merge_gap_s` apart are one turn (a turn taken in two
 //!    steps with a brief stall);
-//! 4. a turn counts when its peak rate reaches `peak_rate_dps` (15 °/s), it lasts
+//! 4. its start and end are where the rate rises above and falls back below `edge_fraction`
+//!    (0.2) of its own peak rate (at least `edge_rate_dps`): a slow drift of the heading before
+//!    or after a brisk turn is not part of it, while a slow turner's turn keeps its low edges;
+//! 5. a turn counts when its peak rate reaches `peak_rate_dps` (15 °/s), it lasts
 //!    `min_duration_s`–`max_duration_s` (0.5–10 s) and its angle, measured over the whole turn
 //!    (smoothed heading at its end minus at its start), is at least `min_angle_deg` (45°);
-//! 5. only turns made while walking are listed: more than half of the turn inside a walking
+//! 6. only turns made while walking are listed: more than half of the turn inside a walking
 //!    segment (with ambulation off: every stretch between gaps).
 //!
 //! These are the thresholds of El-Gohary et al. (2014), the turn detector of the Mobilise-D
@@ -40,6 +42,9 @@ pub struct TurnListParams {
     pub edge_rate_dps: f64,
     /// Peak turn rate a turn must reach, °/s (15).
     pub peak_rate_dps: f64,
+    /// A turn's edges are where its rate crosses this share of its peak (0.2), but not below
+    /// `edge_rate_dps`.
+    pub edge_fraction: f64,
     /// Smallest angle of a listed turn, ° (45).
     pub min_angle_deg: f64,
     /// Same-direction pieces closer than this are one turn, s (0.3).
@@ -56,6 +61,7 @@ impl Default for TurnListParams {
             smooth_s: 1.0,
             edge_rate_dps: 5.0,
             peak_rate_dps: 15.0,
+            edge_fraction: 0.2,
             min_angle_deg: 45.0,
             merge_gap_s: 0.3,
             min_duration_s: 0.5,
@@ -79,6 +85,12 @@ impl TurnListParams {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("{name} must be a positive number, got {v}"));
             }
+        }
+        if !(self.edge_fraction.is_finite() && (0.0..1.0).contains(&self.edge_fraction)) {
+            return Err(format!(
+                "turn_list.edge_fraction must lie in [0, 1), got {}",
+                self.edge_fraction
+            ));
         }
         for (name, v) in [
             ("turn_list.merge_gap_s", self.merge_gap_s),
@@ -115,11 +127,16 @@ pub struct Turn {
     /// Steps during the turn, from the cadence of its walking segment (`null` without steps).
     #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub steps: Option<u64>,
-    /// The largest counter level it completed (an event of its direction that ended during the
-    /// turn), or `null`.
+    /// The largest counter level it completed (an event of its direction that began and ended
+    /// within the turn, ±1 s), or `null`.
     #[cfg_attr(feature = "utoipa", schema(required = true))]
     pub level_deg: Option<u32>,
 }
+
+/// A counter event belongs to a turn when it began and ended within the turn, give or take
+/// this much, s (the counter's origin is the heading's extreme just before the turn, and it
+/// fires at L − 10° inside it).
+const LEVEL_SLACK_S: f64 = 1.0;
 
 /// A run of one sign above the edge rate, before the criteria.
 #[derive(Debug, Clone, Copy)]
@@ -145,6 +162,10 @@ pub struct TurnListBuilder {
     /// The run of one sign in progress, and the candidate (merged pieces) before it.
     run: Option<Piece>,
     candidate: Option<Piece>,
+    /// The smoothed points (time, heading, rate into the point) since the candidate's (or the
+    /// run's) start: where a turn's edges are placed once its peak is known. At most
+    /// `max_duration_s` plus the merge gap of points while one is open.
+    points: VecDeque<(f64, f64, f64)>,
     turns: Vec<Piece>,
 }
 
@@ -157,6 +178,7 @@ impl TurnListBuilder {
             prev: None,
             run: None,
             candidate: None,
+            points: VecDeque::new(),
             turns: Vec::new(),
         }
     }
@@ -205,7 +227,17 @@ impl TurnListBuilder {
         let t = (i as f64 + 1.0 - width as f64 / 2.0) * self.params.bin_s;
         if let Some((pt, ph)) = self.prev {
             let rate = (smoothed - ph) / (t - pt);
+            self.points.push_back((t, smoothed, rate));
             self.step(pt, ph, t, smoothed, rate);
+            // Nothing open: only the last point is needed (it starts the next run).
+            if self.run.is_none() && self.candidate.is_none() {
+                while self.points.len() > 1 {
+                    self.points.pop_front();
+                }
+            }
+        } else {
+            self.points.clear();
+            self.points.push_back((t, smoothed, 0.0));
         }
         self.prev = Some((t, smoothed));
     }
@@ -252,6 +284,12 @@ impl TurnListBuilder {
 
     fn flush_candidate(&mut self) {
         let Some(c) = self.candidate.take() else { return };
+        let c = self.trimmed(c);
+        // Keep the points of a run already under way (the next candidate's).
+        let keep_from = self.run.map_or(f64::INFINITY, |r| r.start_s);
+        while self.points.front().is_some_and(|p| p.0 < keep_from) {
+            self.points.pop_front();
+        }
         let p = &self.params;
         let d = c.end_s - c.start_s;
         if c.peak_dps >= p.peak_rate_dps
@@ -260,6 +298,33 @@ impl TurnListBuilder {
             && d <= p.max_duration_s
         {
             self.turns.push(c);
+        }
+    }
+
+    /// The candidate with its edges where its rate crosses `edge_fraction` of its peak.
+    fn trimmed(&self, c: Piece) -> Piece {
+        let thr = (self.params.edge_fraction * c.peak_dps).max(self.params.edge_rate_dps);
+        let inside: Vec<&(f64, f64, f64)> = self
+            .points
+            .iter()
+            .filter(|p| p.0 >= c.start_s && p.0 <= c.end_s)
+            .collect();
+        let strong = |p: &&(f64, f64, f64)| p.2 * c.sign >= thr;
+        let (Some(first), Some(last)) = (inside.iter().position(strong), inside.iter().rposition(strong)) else {
+            return c;
+        };
+        // The start is the point before the first strong rate (the rate is into a point).
+        let (start_s, start_deg) = if first == 0 {
+            (c.start_s, c.start_deg)
+        } else {
+            (inside[first - 1].0, inside[first - 1].1)
+        };
+        Piece {
+            start_s,
+            start_deg,
+            end_s: inside[last].0,
+            end_deg: inside[last].1,
+            ..c
         }
     }
 
@@ -292,7 +357,12 @@ impl TurnListBuilder {
                     .map(|n| (n as f64 * duration_s / seg_s).round() as u64);
                 let level_deg = events
                     .iter()
-                    .filter(|e| e.direction == direction && e.end_s >= c.start_s && e.end_s <= c.end_s + 0.5)
+                    .filter(|e| {
+                        e.direction == direction
+                            && e.end_s >= c.start_s
+                            && e.end_s <= c.end_s + LEVEL_SLACK_S
+                            && e.start_s >= c.start_s - LEVEL_SLACK_S
+                    })
                     .map(|e| e.level_deg)
                     .max();
                 Some(Turn {

@@ -604,6 +604,7 @@ mod tests {
             .into_iter()
             .collect(),
             heading: HeadingSeries::default(),
+            turn_list: Vec::new(),
         };
         let r = RecordingCounts::from_report("rec-1", &report).unwrap();
         assert_eq!(r.walking_s, 90.0);

@@ -46,6 +46,10 @@ pub enum ReasonCode {
     WrongDirection,
     /// A rotation block's rotation axis is far from the sensor axis (sensor askew on the cube).
     RotationAxisTilt,
+    /// The face blocks' |g| residual (RMS) after calibration is above its limit: gravity was not
+    /// on the sensor axes (table not level, a cube face not flat, the sensor not flat on the
+    /// cube), so the accelerometer's scale is off.
+    FaceResidual,
     /// The static blocks' mean rates disagree by more than the tolerance (bias drifted).
     BiasUnstable,
     /// An explicit block does not match the data (wrong axis or face).

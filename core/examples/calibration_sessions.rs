@@ -2,11 +2,13 @@
 //! simulated session of `calibration::sim_session::cases` at 50 and 100 Hz over a few seeds,
 //! calibrated with the defaults, against its true sensor errors.
 //!
-//! `cargo run -p rotometer-core --release --example calibration_sessions [SEEDS]` (default 3).
+//! `cargo run -p rotometer-core --release --example calibration_sessions [SEEDS]` (default 3);
+//! `… calibration_sessions -- --check NAME [SEED [HZ]]` prints one session's `--check` listing
+//! (its blocks on a time line) and the blocks as performed.
 
 use rotometer_core::calibration::sim_session::cases::{Expect, cases};
 use rotometer_core::calibration::sim_session::simulate_session;
-use rotometer_core::calibration::{CalibrationOptions, ReasonCode, calibrate};
+use rotometer_core::calibration::{CalibrationOptions, ReasonCode, calibrate, check};
 
 fn code(c: ReasonCode) -> String {
     serde_json::to_value(c)
@@ -15,7 +17,37 @@ fn code(c: ReasonCode) -> String {
         .unwrap_or_default()
 }
 
+/// One session's `--check` listing and its truth.
+fn show(name: &str, seed: u64, rate: f64) {
+    let Some(case) = cases(seed, rate).into_iter().find(|c| c.name == name) else {
+        eprintln!("no session named {name}");
+        std::process::exit(2);
+    };
+    let sim = simulate_session(&case.config);
+    let cal = calibrate(&sim.samples, &sim.meta, None, &CalibrationOptions::default()).expect("readable");
+    print!(
+        "{}",
+        check::render(&cal.report, &format!("{name} (seed {seed}, {rate} Hz)"))
+    );
+    println!("as performed:");
+    for r in &sim.rotations {
+        let sign = if r.direction.sign() > 0.0 { '+' } else { '-' };
+        println!(
+            "  {sign}{}: {:.1}° from {:.2} to {:.2} s, still {:.1} s before and {:.1} s after, pauses {:?}",
+            r.axis, r.angle_deg, r.start_s, r.end_s, r.still_before_s, r.still_after_s, r.pauses_s
+        );
+    }
+}
+
 fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if args.get(1).map(String::as_str) == Some("--check") {
+        let name = args.get(2).map(String::as_str).unwrap_or("reported");
+        let seed = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
+        let rate = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(100.0);
+        show(name, seed, rate);
+        return;
+    }
     let seeds: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(3);
     println!(
         "| session | Hz | as expected | verdicts | gyro scale err, worst % | gyro z scale fitted / true % | accel scale err, worst % | face residual rms, worst mg |"

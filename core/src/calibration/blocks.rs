@@ -2,25 +2,18 @@
 //!
 //! A session (ALGORITHM.md §2) is one raw recording of a sensor fixed to a cube: six static
 //! orientations (each face down), ten full turns in each direction about each axis on a level
-//! surface, and 15–20 s of free rotation in space. [`detect_blocks`] finds these parts by
-//! itself; an explicit [block list](BlockList) overrides detection for sessions done differently.
-//!
-//! Detection works in two passes because the gyroscope bias is not known yet:
-//! 1. **Static** blocks are runs where the *spread* (windowed standard deviation) of gyroscope
-//!    and accelerometer is small, the mean rate is below any plausible bias and |a| ≈ 1 g, for at
-//!    least [`DetectionParams::static_min_s`]. Spread, not the rate itself, is used because the
-//!    bias (up to a few °/s) makes a motionless gyroscope read non-zero.
-//! 2. The **motion** between two static blocks is integrated (bias removed, interpolated between
-//!    the neighbouring static blocks) and classified: a *rotation block* when the total angle is
-//!    large and about one sensor axis, *free rotation* when the motion turns about several axes
-//!    for long enough, else a *transition* (moving the cube to its next face). Ten turns in one
-//!    direction followed at once by ten in the other (no rest between) are split at the reversal.
+//! surface, and 15–20 s of free rotation in space. [`detect_blocks`] (in
+//! [`super::detect`]) finds these parts by itself; an explicit [block list](BlockList)
+//! overrides detection for sessions done differently. This module holds the types, the block
+//! list, and the per-block statistics the fits use.
 
 use super::linalg::{add, angle_deg, scale, sub};
 use crate::error::{Issue, IssueList, Location, ReadError};
-use crate::sample::{Sample, Vec3, norm};
+use crate::sample::{Sample, Vec3};
 use serde::{Deserialize, Serialize};
 use std::fmt;
+
+pub use super::detect::detect_blocks;
 
 /// A sensor axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -210,6 +203,38 @@ pub enum BlockSource {
     Explicit,
 }
 
+/// What bounds a detected rotation block at one end: the evidence of whether its edge is where
+/// the operator's turns began or ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Edge {
+    /// A static block: the cube lay still on its face (the protocol's rest). A clean edge.
+    Rest,
+    /// The cube left its face right there (lifted, tilted, turned over) with no rest between:
+    /// the turns and the handling are told apart by the accelerometer only, so the edge is
+    /// less certain.
+    Handling,
+    /// Back-to-back blocks in opposite senses, split at the reversal.
+    Reversal,
+    /// A stop too short for a static block, where the gyroscope fit cut a block that took in
+    /// handling (the block agrees with the other blocks of its axis when cut there).
+    Stop,
+    /// The recording's first or last sample.
+    Recording,
+}
+
+impl Edge {
+    pub fn name(self) -> &'static str {
+        match self {
+            Edge::Rest => "rest",
+            Edge::Handling => "handling",
+            Edge::Reversal => "reversal",
+            Edge::Stop => "stop",
+            Edge::Recording => "recording",
+        }
+    }
+}
+
 /// One part of a session.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Block {
@@ -218,7 +243,8 @@ pub struct Block {
     pub start_s: f64,
     /// Time of the block's last sample, s.
     pub end_s: f64,
-    /// Static: the sensor axis pointing up (inferred from the data unless given).
+    /// Static: the sensor axis pointing up (inferred from the data unless given). Detected
+    /// rotation blocks: the sensor axis that was up while turning.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub up: Option<Face>,
     /// Rotation: the sensor axis turned about.
@@ -231,6 +257,16 @@ pub struct Block {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub turns: Option<u32>,
     pub source: BlockSource,
+    /// Detected rotation blocks: what bounds the block at its start and at its end.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_edge: Option<Edge>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_edge: Option<Edge>,
+    /// Detected rotation blocks: rests inside the block (the operator paused with the cube on
+    /// its face, long enough for a static block; those static blocks are listed too), as
+    /// `[start_s, end_s]`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pauses_s: Vec<[f64; 2]>,
     /// Index of the first and last sample (inclusive) in the session.
     #[serde(skip)]
     pub first: usize,
@@ -239,13 +275,34 @@ pub struct Block {
 }
 
 impl Block {
+    /// A detected block of `kind` over samples `first..=last`, with nothing else known yet.
+    pub fn detected(kind: BlockKind, samples: &[Sample], first: usize, last: usize) -> Self {
+        Self {
+            kind,
+            start_s: samples[first].t_s,
+            end_s: samples[last].t_s,
+            up: None,
+            axis: None,
+            direction: None,
+            turns: None,
+            source: BlockSource::Detected,
+            start_edge: None,
+            end_edge: None,
+            pauses_s: Vec::new(),
+            first,
+            last,
+        }
+    }
+
     pub fn duration_s(&self) -> f64 {
         self.end_s - self.start_s
     }
 }
 
 /// Thresholds of [`detect_blocks`]. Defaults suit a hand-operated cube and a consumer MEMS IMU.
+/// Fields missing from a stored report take their defaults (reports older than a field).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct DetectionParams {
     /// Length of the centred window for the stillness statistics, s. Default 0.5 s.
     pub window_s: f64,
@@ -260,6 +317,11 @@ pub struct DetectionParams {
     /// its static faces (found in review: an offset of 3.5 °/s per axis, norm 6.1, found none).
     /// Default 6 °/s.
     pub static_gyro_max_dps: f64,
+    /// Largest deviation of a window's mean rate from its static block's median rate, °/s.
+    /// A rest's windows agree to ~0.01 °/s (noise) and drift far less; the slow ends of a slow
+    /// stroke (rate ramping through 0–6 °/s) do not, and are cut off, so creeping rotation
+    /// neither passes for a rest nor spoils the bias. Default 0.5 °/s.
+    pub static_rate_dev_dps: f64,
     /// Largest accelerometer spread (norm of per-axis standard deviations) still static, g.
     /// Default 0.015 g.
     pub static_acc_std_g: f64,
@@ -281,6 +343,35 @@ pub struct DetectionParams {
     /// Smallest absolute angle of a free rotation about its second most rotated axis, degrees.
     /// Default 180°: tumbling turns the cube about several axes.
     pub free_min_second_axis_deg: f64,
+    /// Half-width of the window over which the accelerometer is averaged to tell whether the
+    /// cube lies on a face while it turns, s. Default 0.1 s.
+    pub face_window_s: f64,
+    /// The cube lies on face f while the accelerometer's mean reading along f's axis stays
+    /// within this of its reading at rest on f, g. Turning on the table leaves that reading
+    /// alone (centripetal and tangential acceleration are horizontal, perpendicular to the
+    /// axis); lifting the cube (the hand's vertical acceleration, typically 0.05–0.3 g) or
+    /// tilting it by more than ~10° (1 − cos 10° = 15 mg) does not. Default 0.015 g: noise
+    /// (~1 mg over the window), a 5° table with a 1° askew sensor (3 mg) and a 4° rocking
+    /// re-grip (2.4 mg) stay well inside.
+    pub on_face_tol_g: f64,
+    /// Smallest angle of turning on one face that is kept as a piece of a rotation block, °.
+    /// Pieces of one block separated by a rest (a pause inside the block) are joined when
+    /// together they make the expected whole turns. Default 90°.
+    pub rotation_piece_min_deg: f64,
+    /// Whole turns per rotation block (the protocol's ten): decides whether pieces separated by
+    /// a rest are one block with a pause in it or two blocks. `calibrate` sets it from
+    /// [`super::CalibrationOptions::expected_turns`]. Default 10.
+    pub expected_turns: u32,
+    /// Largest plausible gyroscope scale error, fraction (as
+    /// [`super::gyro::GyroScaleParams::max_scale_error`]): pieces join into a block when they
+    /// make the expected turns within it. Default 0.04.
+    pub max_scale_error: f64,
+    /// A stop inside a block (see [`super::detect::stops`]): the rate, bias removed and averaged
+    /// over 0.1 s, below this, °/s. Default 3 °/s (a still cube reads its noise, ~0.07 °/s; a
+    /// stroke's rate ramps through it within ~0.1 s).
+    pub stop_max_dps: f64,
+    /// Shortest stop, s. Default 0.5 s (a stop shorter than that is a quick re-grip).
+    pub stop_min_s: f64,
 }
 
 impl Default for DetectionParams {
@@ -289,6 +380,7 @@ impl Default for DetectionParams {
             window_s: 0.5,
             static_gyro_std_dps: 1.0,
             static_gyro_max_dps: 6.0,
+            static_rate_dev_dps: 0.5,
             static_acc_std_g: 0.015,
             static_acc_norm_tol_g: 0.1,
             static_min_s: 2.0,
@@ -297,6 +389,13 @@ impl Default for DetectionParams {
             rotation_min_concentration: 0.8,
             free_min_s: 5.0,
             free_min_second_axis_deg: 180.0,
+            face_window_s: 0.1,
+            on_face_tol_g: 0.015,
+            rotation_piece_min_deg: 90.0,
+            expected_turns: 10,
+            max_scale_error: 0.04,
+            stop_max_dps: 3.0,
+            stop_min_s: 0.5,
         }
     }
 }
@@ -306,6 +405,8 @@ impl Default for DetectionParams {
 pub struct StaticStats {
     pub mean_acc_g: Vec3,
     pub mean_gyr_dps: Vec3,
+    /// Per-axis standard deviation of the averaged accelerometer samples, g.
+    pub std_acc_g: Vec3,
     /// Samples averaged.
     pub n: usize,
     /// Mid-time of the averaged samples, s.
@@ -321,32 +422,31 @@ pub const STATIC_TRIM_S: f64 = 0.25;
 pub fn static_stats(samples: &[Sample], first: usize, last: usize) -> StaticStats {
     let (t0, t1) = (samples[first].t_s, samples[last].t_s);
     let trim = STATIC_TRIM_S.min((t1 - t0) / 4.0);
+    let block = &samples[first..=last];
+    let inside = |s: &&Sample| s.t_s >= t0 + trim && s.t_s <= t1 - trim;
+    // A block shorter than a sample period: use its samples untrimmed.
+    let use_all = !block.iter().any(|s| inside(&s));
+    let chosen = || block.iter().filter(move |s| use_all || inside(s));
     let mut acc = [0.0; 3];
+    let mut acc2 = [0.0; 3];
     let mut gyr = [0.0; 3];
     let mut n = 0usize;
     let mut tsum = 0.0;
-    for s in &samples[first..=last] {
-        if s.t_s < t0 + trim || s.t_s > t1 - trim {
-            continue;
-        }
+    for s in chosen() {
         acc = add(acc, s.acc_g);
         gyr = add(gyr, s.gyr_dps);
+        for (q, a) in acc2.iter_mut().zip(s.acc_g) {
+            *q += a * a;
+        }
         tsum += s.t_s;
         n += 1;
     }
-    if n == 0 {
-        // A block shorter than a sample period: use its samples untrimmed.
-        for s in &samples[first..=last] {
-            acc = add(acc, s.acc_g);
-            gyr = add(gyr, s.gyr_dps);
-            tsum += s.t_s;
-            n += 1;
-        }
-    }
-    let k = 1.0 / n as f64;
+    let k = 1.0 / n.max(1) as f64;
+    let mean_acc_g = scale(acc, k);
     StaticStats {
-        mean_acc_g: scale(acc, k),
+        mean_acc_g,
         mean_gyr_dps: scale(gyr, k),
+        std_acc_g: std::array::from_fn(|i| (acc2[i] * k - mean_acc_g[i] * mean_acc_g[i]).max(0.0).sqrt()),
         n,
         t_mid_s: tsum * k,
     }
@@ -406,251 +506,6 @@ pub fn integrate_rate(samples: &[Sample], first: usize, last: usize, bias: &Bias
         prev = cur;
     }
     (total, abs)
-}
-
-/// Finds the session's blocks (static, rotation, free rotation, transition), in time order.
-pub fn detect_blocks(samples: &[Sample], p: &DetectionParams) -> Vec<Block> {
-    let statics = detect_static(samples, p);
-    let bias = BiasTimeline::new(
-        statics
-            .iter()
-            .map(|b| {
-                let st = static_stats(samples, b.first, b.last);
-                (st.t_mid_s, st.mean_gyr_dps)
-            })
-            .collect(),
-    );
-    let mut out = Vec::new();
-    let mut cursor = 0usize;
-    for st in statics {
-        if st.first > cursor {
-            classify_motion(samples, cursor, st.first, &bias, p, &mut out);
-        }
-        cursor = st.last;
-        out.push(st);
-    }
-    if samples.len() > 1 && cursor < samples.len() - 1 {
-        classify_motion(samples, cursor, samples.len() - 1, &bias, p, &mut out);
-    }
-    out
-}
-
-/// Static runs, with the face pointing up.
-fn detect_static(samples: &[Sample], p: &DetectionParams) -> Vec<Block> {
-    let n = samples.len();
-    if n < 3 {
-        return Vec::new();
-    }
-    let half = (p.window_s / 2.0 / median_dt(samples)).round().max(1.0) as usize;
-    let prefix = Prefix::new(samples);
-    // Pass 1: windows quiet by their spread alone, with their mean rates.
-    let mut window_mean: Vec<Option<Vec3>> = Vec::with_capacity(n);
-    for k in 0..n {
-        let a = k.saturating_sub(half);
-        let b = (k + half).min(n - 1);
-        let (g_mean, g_std) = prefix.gyr(a, b);
-        let (a_mean, a_std) = prefix.acc(a, b);
-        let quiet = g_std < p.static_gyro_std_dps
-            && a_std < p.static_acc_std_g
-            && (norm(a_mean) - 1.0).abs() < p.static_acc_norm_tol_g;
-        window_mean.push(quiet.then_some(g_mean));
-    }
-    // The session's zero-rate offset: per axis, the median mean rate of the quiet windows
-    // (most of a session lies still on its faces).
-    let quiet: Vec<Vec3> = window_mean.iter().flatten().copied().collect();
-    let offset: Vec3 = std::array::from_fn(|i| {
-        let mut v: Vec<f64> = quiet.iter().map(|m| m[i]).collect();
-        v.sort_by(f64::total_cmp);
-        v.get(v.len() / 2).copied().unwrap_or(0.0)
-    });
-    // Pass 2: static = quiet, turning no faster than the limit about the offset.
-    let is_static: Vec<bool> = window_mean
-        .iter()
-        .map(|m| m.is_some_and(|m| norm(sub(m, offset)) < p.static_gyro_max_dps))
-        .collect();
-    let mut out = Vec::new();
-    let mut k = 0;
-    while k < n {
-        if !is_static[k] {
-            k += 1;
-            continue;
-        }
-        let first = k;
-        while k + 1 < n && is_static[k + 1] {
-            k += 1;
-        }
-        let last = k;
-        k += 1;
-        if samples[last].t_s - samples[first].t_s >= p.static_min_s {
-            let st = static_stats(samples, first, last);
-            out.push(Block {
-                kind: BlockKind::Static,
-                start_s: samples[first].t_s,
-                end_s: samples[last].t_s,
-                up: Some(Face::nearest(st.mean_acc_g)),
-                axis: None,
-                direction: None,
-                turns: None,
-                source: BlockSource::Detected,
-                first,
-                last,
-            });
-        }
-    }
-    out
-}
-
-fn median_dt(samples: &[Sample]) -> f64 {
-    let mut dts: Vec<f64> = samples.windows(2).map(|w| w[1].t_s - w[0].t_s).collect();
-    let mid = dts.len() / 2;
-    let (_, m, _) = dts.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
-    if *m > 0.0 && m.is_finite() { *m } else { 0.01 }
-}
-
-/// Prefix sums for windowed means and standard deviations in O(1) per window.
-struct Prefix {
-    gyr: Vec<[f64; 6]>,
-    acc: Vec<[f64; 6]>,
-}
-
-impl Prefix {
-    fn new(samples: &[Sample]) -> Self {
-        let mut gyr = Vec::with_capacity(samples.len() + 1);
-        let mut acc = Vec::with_capacity(samples.len() + 1);
-        let (mut g, mut a) = ([0.0; 6], [0.0; 6]);
-        gyr.push(g);
-        acc.push(a);
-        for s in samples {
-            for i in 0..3 {
-                g[i] += s.gyr_dps[i];
-                g[i + 3] += s.gyr_dps[i] * s.gyr_dps[i];
-                a[i] += s.acc_g[i];
-                a[i + 3] += s.acc_g[i] * s.acc_g[i];
-            }
-            gyr.push(g);
-            acc.push(a);
-        }
-        Self { gyr, acc }
-    }
-
-    fn stats(sums: &[[f64; 6]], a: usize, b: usize) -> (Vec3, f64) {
-        let n = (b - a + 1) as f64;
-        let mut mean = [0.0; 3];
-        let mut var = 0.0;
-        for i in 0..3 {
-            let s1 = sums[b + 1][i] - sums[a][i];
-            let s2 = sums[b + 1][i + 3] - sums[a][i + 3];
-            mean[i] = s1 / n;
-            var += (s2 / n - mean[i] * mean[i]).max(0.0);
-        }
-        (mean, var.sqrt())
-    }
-
-    fn gyr(&self, a: usize, b: usize) -> (Vec3, f64) {
-        Self::stats(&self.gyr, a, b)
-    }
-
-    fn acc(&self, a: usize, b: usize) -> (Vec3, f64) {
-        Self::stats(&self.acc, a, b)
-    }
-}
-
-/// Classifies the motion `first..=last` (bounded by static samples or the recording's ends),
-/// splitting it at a reversal of rotation when both halves are rotation blocks.
-fn classify_motion(
-    samples: &[Sample],
-    first: usize,
-    last: usize,
-    bias: &BiasTimeline,
-    p: &DetectionParams,
-    out: &mut Vec<Block>,
-) {
-    if let Some(split) = reversal_split(samples, first, last, bias, p) {
-        classify_motion(samples, first, split, bias, p, out);
-        classify_motion(samples, split, last, bias, p, out);
-        return;
-    }
-    out.push(classify_one(samples, first, last, bias, p));
-}
-
-fn classify_one(samples: &[Sample], first: usize, last: usize, bias: &BiasTimeline, p: &DetectionParams) -> Block {
-    let (total, abs) = integrate_rate(samples, first, last, bias);
-    let mut block = Block {
-        kind: BlockKind::Transition,
-        start_s: samples[first].t_s,
-        end_s: samples[last].t_s,
-        up: None,
-        axis: None,
-        direction: None,
-        turns: None,
-        source: BlockSource::Detected,
-        first,
-        last,
-    };
-    let dom = (0..3).max_by(|&a, &b| abs[a].total_cmp(&abs[b])).unwrap_or(2);
-    let abs_sum: f64 = abs.iter().sum();
-    let axis = Axis::from_index(dom);
-    let axis_angle = angle_deg(total, scale(axis.unit(), total[dom].signum()));
-    if total[dom].abs() >= p.rotation_min_deg
-        && abs_sum > 0.0
-        && abs[dom] / abs_sum >= p.rotation_min_concentration
-        && axis_angle <= p.rotation_max_axis_angle_deg
-    {
-        block.kind = BlockKind::Rotation;
-        block.axis = Some(axis);
-        block.direction = Some(RotationDirection::from_sign(total[dom]));
-        return block;
-    }
-    let mut sorted = abs;
-    sorted.sort_by(|a, b| b.total_cmp(a));
-    if block.duration_s() >= p.free_min_s && sorted[1] >= p.free_min_second_axis_deg {
-        block.kind = BlockKind::FreeRotation;
-    }
-    block
-}
-
-/// Where back-to-back rotations in opposite senses (no rest between) turn round: the extreme of
-/// the cumulative angle about the dominant axis, when both sides are rotation blocks.
-fn reversal_split(
-    samples: &[Sample],
-    first: usize,
-    last: usize,
-    bias: &BiasTimeline,
-    p: &DetectionParams,
-) -> Option<usize> {
-    if last < first + 4 {
-        return None;
-    }
-    let (_, abs) = integrate_rate(samples, first, last, bias);
-    let dom = (0..3).max_by(|&a, &b| abs[a].total_cmp(&abs[b])).unwrap_or(2);
-    // Cumulative angle about the dominant axis.
-    let (mut c, mut cmax, mut cmin) = (0.0, 0.0, 0.0);
-    let (mut kmax, mut kmin) = (first, first);
-    let mut prev = samples[first].gyr_dps[dom] - bias.at(samples[first].t_s)[dom];
-    for k in first + 1..=last {
-        let cur = samples[k].gyr_dps[dom] - bias.at(samples[k].t_s)[dom];
-        c += 0.5 * (prev + cur) * (samples[k].t_s - samples[k - 1].t_s);
-        prev = cur;
-        if c > cmax {
-            cmax = c;
-            kmax = k;
-        }
-        if c < cmin {
-            cmin = c;
-            kmin = k;
-        }
-    }
-    let end = c;
-    for (k, excursion_before, excursion_after) in [(kmax, cmax, cmax - end), (kmin, -cmin, end - cmin)] {
-        if k > first && k < last && excursion_before >= p.rotation_min_deg && excursion_after >= p.rotation_min_deg {
-            let a = classify_one(samples, first, k, bias, p);
-            let b = classify_one(samples, k, last, bias, p);
-            if a.kind == BlockKind::Rotation && b.kind == BlockKind::Rotation {
-                return Some(k);
-            }
-        }
-    }
-    None
 }
 
 /// One entry of a user's block list (JSON).
@@ -796,16 +651,12 @@ impl BlockList {
                 _ => None,
             };
             out.push(Block {
-                kind: b.kind,
-                start_s: samples[first].t_s,
-                end_s: samples[last].t_s,
                 up,
                 axis: b.axis,
                 direction: b.direction,
                 turns: b.turns,
                 source: BlockSource::Explicit,
-                first,
-                last,
+                ..Block::detected(b.kind, samples, first, last)
             });
         }
         issues.into_result(file)?;

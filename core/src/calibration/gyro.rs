@@ -17,6 +17,16 @@
 //! plausible scale error (the operator lost count: such a block is left out of the fit), when
 //! its calibrated angle is more than a tolerance from the expected whole turns (not level, or not
 //! aligned with the edge at start and end), or when it turned the wrong way.
+//!
+//! **Doubtful blocks.** Both directions about one axis must give the same K (up to the
+//! operator's alignment error, a degree or two in 3600°). A block whose edge is not at a rest
+//! (the cube was lifted or tilted right before or after it: detection tells the turns from the
+//! handling by the accelerometer only) and that disagrees with the axis' clean blocks by more
+//! than [`GyroScaleParams::edge_tolerance_deg`] is left out ([`TurnProblem::Doubtful`]): the
+//! axis' scale then comes from the clean blocks, with a warning, rather than from a mix that
+//! fails both blocks (issue 25: a −z block that took in 59° of handling made +z and −z both
+//! −29° off, and a good session was refused). A block at rests on both sides is never left out
+//! this way: when clean blocks disagree, the turns really were not whole, and the session fails.
 
 use super::blocks::{Axis, RotationDirection, StaticStats};
 use super::linalg::{add, angle_deg, dot, scale};
@@ -56,8 +66,9 @@ pub fn fit_gyro_bias(stats: &[StaticStats]) -> Option<GyroBiasFit> {
     })
 }
 
-/// Thresholds of the turn checks.
+/// Thresholds of the turn checks. Fields missing from a stored report take their defaults.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct GyroScaleParams {
     /// Largest plausible gyroscope scale error, fraction. A block whose raw integral is further
     /// than this from the expected turns is a counting error, not a scale error. Default 0.04
@@ -69,6 +80,12 @@ pub struct GyroScaleParams {
     /// Largest angle between a block's rotation axis and its sensor axis before it is flagged
     /// (informational: the scale estimate does not depend on it), degrees. Default 10°.
     pub max_axis_angle_deg: f64,
+    /// Largest difference between a block with an edge next to handling and the clean blocks
+    /// of its axis before it is left out as doubtful, degrees. Default 4°: two clean blocks
+    /// differ by the operator's alignment errors (SD ~0.5–1° each) and a residual bias
+    /// (< 0.5°); leaving a good block out costs little (one direction's scale, ~0.01 % from
+    /// the residual bias), keeping a bad one costs its extra angle / 7200° in K.
+    pub edge_tolerance_deg: f64,
 }
 
 impl Default for GyroScaleParams {
@@ -77,12 +94,13 @@ impl Default for GyroScaleParams {
             max_scale_error: 0.04,
             turn_tolerance_deg: 10.0,
             max_axis_angle_deg: 10.0,
+            edge_tolerance_deg: 4.0,
         }
     }
 }
 
 /// One rotation block's integral, ready for the scale fit.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RotationObservation {
     /// Index of the block in the session's block list.
     pub block: usize,
@@ -93,6 +111,38 @@ pub struct RotationObservation {
     /// Trapezoid integral of the bias-corrected rate vector, degrees.
     pub integral_deg: Vec3,
     pub duration_s: f64,
+    /// Why the block's edges are uncertain (an edge next to handling), `None` when it lies
+    /// between rests.
+    pub doubt: Option<String>,
+    /// The block cut at its stops next to a handling edge (see [`super::detect::stops`]): what
+    /// a doubtful block may really have been.
+    pub alternatives: Vec<CutAlternative>,
+}
+
+/// A rotation block cut at a stop: its integral without the part beyond the stop.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CutAlternative {
+    /// Trapezoid integral of the bias-corrected rate over the cut block, degrees.
+    pub integral_deg: Vec3,
+    pub cut: BlockCut,
+}
+
+/// Where a block was cut, and what was left out.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BlockCut {
+    /// The block's extent after the cut, s.
+    pub start_s: f64,
+    pub end_s: f64,
+    /// The stop the block was cut at, s.
+    pub stop_start_s: f64,
+    pub stop_end_s: f64,
+    /// How much less the cut block turned, degrees (the handling left out).
+    pub removed_deg: f64,
+    /// The cut block's first and last sample.
+    #[serde(skip)]
+    pub first: usize,
+    #[serde(skip)]
+    pub last: usize,
 }
 
 /// What went wrong with one rotation block.
@@ -105,6 +155,9 @@ pub enum TurnProblem {
     TurnResidual,
     /// Turned against the declared direction; not used in the fit.
     WrongDirection,
+    /// An edge next to handling, and the block disagrees with the axis' clean blocks; not used
+    /// in the fit (the clean blocks give the scale).
+    Doubtful,
 }
 
 /// Per-block result of the scale fit (part of the quality report).
@@ -122,6 +175,14 @@ pub struct TurnCheck {
     pub measured_turns: f64,
     /// measured / K, degrees.
     pub calibrated_deg: f64,
+    /// Doubtful blocks: how far the block is from the clean blocks' turns, degrees (measured
+    /// / K_clean − expected).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disagreement_deg: Option<f64>,
+    /// A doubtful block cut at a stop, which made it agree with the clean blocks: the
+    /// measurement above is the cut block's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cut: Option<BlockCut>,
     /// calibrated − expected, degrees.
     pub error_deg: f64,
     /// Angle between the integrated rate vector and the sensor axis, degrees.
@@ -142,14 +203,71 @@ pub struct GyroScaleFit {
     pub missing: Vec<(Axis, RotationDirection)>,
 }
 
+/// The integral's length, signed by its component on `axis` (see the module doc).
+fn signed_length(integral_deg: Vec3, axis: Axis) -> f64 {
+    integral_deg[axis.index()].signum() * norm(integral_deg)
+}
+
+/// Least-squares slope through the origin, measured against expected; `None` without blocks.
+fn slope(used: &[&TurnCheck]) -> Option<f64> {
+    let (num, den) = used.iter().fold((0.0, 0.0), |(n, d), c| {
+        (n + c.measured_deg * c.expected_deg, d + c.expected_deg * c.expected_deg)
+    });
+    (den > 0.0).then(|| num / den)
+}
+
+/// Leaves out the doubtful blocks of `axis` that disagree with its clean blocks, when the clean
+/// blocks agree among themselves (see the module doc).
+fn leave_out_doubtful(obs: &[RotationObservation], checks: &mut [TurnCheck], axis: Axis, p: &GyroScaleParams) {
+    let on_axis: Vec<usize> = (0..checks.len())
+        .filter(|&j| checks[j].axis == axis && checks[j].used)
+        .collect();
+    let (doubtful, clean): (Vec<usize>, Vec<usize>) = on_axis.into_iter().partition(|&j| obs[j].doubt.is_some());
+    if doubtful.is_empty() || clean.is_empty() {
+        return;
+    }
+    let clean_refs: Vec<&TurnCheck> = clean.iter().map(|&j| &checks[j]).collect();
+    let Some(k) = slope(&clean_refs) else { return };
+    let off = |c: &TurnCheck| c.measured_deg / k - c.expected_deg;
+    if clean_refs.iter().any(|c| off(c).abs() > p.turn_tolerance_deg) {
+        return;
+    }
+    for j in doubtful {
+        let d = off(&checks[j]);
+        if d.abs() <= p.edge_tolerance_deg {
+            continue;
+        }
+        checks[j].disagreement_deg = Some(d);
+        // Cut at a stop, when that makes it agree (the least turning left out).
+        let o = &obs[j];
+        let best = o
+            .alternatives
+            .iter()
+            .map(|alt| (alt, signed_length(alt.integral_deg, o.axis)))
+            .filter(|(_, m)| (m / k - checks[j].expected_deg).abs() <= p.edge_tolerance_deg)
+            .min_by(|a, b| a.0.cut.removed_deg.abs().total_cmp(&b.0.cut.removed_deg.abs()));
+        match best {
+            Some((alt, measured_deg)) => {
+                let c = &mut checks[j];
+                c.measured_deg = measured_deg;
+                c.measured_turns = measured_deg.abs() / 360.0;
+                c.axis_angle_deg = angle_deg(alt.integral_deg, scale(o.axis.unit(), o.direction.sign()));
+                c.cut = Some(alt.cut);
+            }
+            None => {
+                checks[j].used = false;
+                checks[j].problem = Some(TurnProblem::Doubtful);
+            }
+        }
+    }
+}
+
 /// Least-squares per-axis scale from rotation blocks, with per-block checks.
 pub fn fit_gyro_scale(obs: &[RotationObservation], p: &GyroScaleParams) -> GyroScaleFit {
     let mut checks: Vec<TurnCheck> = obs
         .iter()
         .map(|o| {
-            let i = o.axis.index();
-            let along = o.integral_deg[i];
-            let measured_deg = along.signum() * norm(o.integral_deg);
+            let measured_deg = signed_length(o.integral_deg, o.axis);
             let expected_deg = o.direction.sign() * o.expected_turns as f64 * 360.0;
             let axis_angle_deg = angle_deg(o.integral_deg, scale(o.axis.unit(), o.direction.sign()));
             let ratio = measured_deg / expected_deg;
@@ -169,6 +287,8 @@ pub fn fit_gyro_scale(obs: &[RotationObservation], p: &GyroScaleParams) -> GyroS
                 measured_deg,
                 measured_turns: measured_deg.abs() / 360.0,
                 calibrated_deg: measured_deg,
+                disagreement_deg: None,
+                cut: None,
                 error_deg: 0.0,
                 axis_angle_deg,
                 used: problem.is_none(),
@@ -179,15 +299,16 @@ pub fn fit_gyro_scale(obs: &[RotationObservation], p: &GyroScaleParams) -> GyroS
     let mut k_diag = [1.0; 3];
     let mut missing = Vec::new();
     for axis in Axis::ALL {
+        leave_out_doubtful(obs, &mut checks, axis, p);
         let used: Vec<&TurnCheck> = checks.iter().filter(|c| c.axis == axis && c.used).collect();
-        let (num, den) = used.iter().fold((0.0, 0.0), |(n, d), c| {
-            (n + c.measured_deg * c.expected_deg, d + c.expected_deg * c.expected_deg)
-        });
-        if den > 0.0 {
-            k_diag[axis.index()] = num / den;
+        if let Some(k) = slope(&used) {
+            k_diag[axis.index()] = k;
         }
         for dir in [RotationDirection::Positive, RotationDirection::Negative] {
-            if !used.iter().any(|c| c.direction == dir) {
+            let doubtful = checks
+                .iter()
+                .any(|c| c.axis == axis && c.direction == dir && c.problem == Some(TurnProblem::Doubtful));
+            if !doubtful && !used.iter().any(|c| c.direction == dir) {
                 missing.push((axis, dir));
             }
         }
@@ -221,6 +342,8 @@ mod tests {
             expected_turns: 10,
             integral_deg: scale(v, k * turns * 360.0 / n),
             duration_s: 30.0,
+            doubt: None,
+            alternatives: Vec::new(),
         }
     }
 
@@ -255,6 +378,38 @@ mod tests {
         assert!(!fit.checks[0].used);
         assert!((fit.k_diag[0] - 1.005).abs() < 1e-12);
         assert!(fit.missing.contains(&(Axis::X, Positive)));
+    }
+
+    #[test]
+    fn a_doubtful_block_that_disagrees_is_left_out_and_the_clean_one_gives_the_scale() {
+        use RotationDirection::*;
+        let mut doubtful = obs(1, Axis::Z, Negative, 1.0097, 10.0 + 59.0 / 360.0, [0.0; 3]);
+        doubtful.doubt = Some("its end is next to handling".into());
+        let o = vec![obs(0, Axis::Z, Positive, 1.0097, 10.0, [0.0; 3]), doubtful.clone()];
+        let fit = fit_gyro_scale(&o, &GyroScaleParams::default());
+        assert!((fit.k_diag[2] - 1.0097).abs() < 1e-9, "{:?}", fit.k_diag);
+        assert_eq!(fit.checks[1].problem, Some(TurnProblem::Doubtful));
+        assert!(!fit.checks[1].used && fit.checks[0].used);
+        assert!(
+            (fit.checks[1].disagreement_deg.unwrap() + 59.0).abs() < 0.5,
+            "{:?}",
+            fit.checks[1]
+        );
+        assert!(!fit.missing.contains(&(Axis::Z, Negative)), "{:?}", fit.missing);
+        // Without the doubt both blocks stay, and both fail.
+        let o = vec![
+            o[0].clone(),
+            RotationObservation {
+                doubt: None,
+                ..doubtful
+            },
+        ];
+        let fit = fit_gyro_scale(&o, &GyroScaleParams::default());
+        assert!(
+            fit.checks.iter().all(|c| c.problem == Some(TurnProblem::TurnResidual)),
+            "{:?}",
+            fit.checks
+        );
     }
 
     #[test]

@@ -3,7 +3,8 @@
 //! field, so every profile carries the evidence it was made from.
 
 use super::accel::Misalignment;
-use super::blocks::{Block, Face};
+use super::blocks::{Axis, Block, Face};
+use super::check::{RepeatStep, TimelineEntry};
 use super::gyro::{GyroBiasFit, TurnCheck};
 use super::mag::{Coverage, EllipsoidFit, SphereFit};
 use super::session::CalibrationOptions;
@@ -46,6 +47,13 @@ pub enum ReasonCode {
     WrongDirection,
     /// A rotation block's rotation axis is far from the sensor axis (sensor askew on the cube).
     RotationAxisTilt,
+    /// A rotation block disagrees with the other blocks of its axis and one of its edges is not
+    /// at a rest (the cube was handled right before or after it): it is left out, the axis'
+    /// scale comes from the other blocks (a warning, not fatal).
+    DoubtfulBlock,
+    /// A rotation block whose edge is next to handling was cut at a stop inside it, which made
+    /// it agree with the other blocks of its axis (a note: the block is used, cut).
+    BlockCut,
     /// The face blocks' |g| residual (RMS) after calibration is above its limit: gravity was not
     /// on the sensor axes (table not level, a cube face not flat, the sensor not flat on the
     /// cube), so the accelerometer's scale is off.
@@ -80,7 +88,40 @@ pub struct Reason {
     /// Index of the block concerned, where there is one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub block: Option<usize>,
+    /// The sensor axis concerned, where there is one (rotation findings).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<Axis>,
     pub message: String,
+}
+
+impl Reason {
+    /// A finding that makes the session fail.
+    pub fn fatal(code: ReasonCode, sensor: Sensor, block: Option<usize>, message: String) -> Self {
+        Self {
+            code,
+            sensor,
+            fatal: true,
+            block,
+            axis: None,
+            message,
+        }
+    }
+
+    /// A finding that does not make the session fail.
+    pub fn note(code: ReasonCode, sensor: Sensor, block: Option<usize>, message: String) -> Self {
+        Self {
+            fatal: false,
+            ..Self::fatal(code, sensor, block, message)
+        }
+    }
+
+    /// The same finding about `axis`.
+    pub fn about(self, axis: Axis) -> Self {
+        Self {
+            axis: Some(axis),
+            ..self
+        }
+    }
 }
 
 /// The outcome of all checks.
@@ -90,6 +131,12 @@ pub struct Verdict {
     pub passed: bool,
     /// The magnetometer calibration passed its own checks (MARG becomes analyze's default).
     pub magnetometer_passed: bool,
+    /// No fatal finding about the accelerometer (or the session as a whole).
+    #[serde(default)]
+    pub accelerometer_passed: bool,
+    /// No fatal finding about the gyroscope (or the session as a whole).
+    #[serde(default)]
+    pub gyroscope_passed: bool,
     pub reasons: Vec<Reason>,
 }
 
@@ -107,6 +154,10 @@ pub struct StaticBlockCheck {
     /// |K⁻¹(a − b)| − 1 after calibration, g (absent for blocks not used).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub g_residual_g: Option<f64>,
+    /// Angle between the calibrated reading and the face axis, degrees (absent for blocks not
+    /// used): the table's tilt plus the cube's and the sensor's own, as gravity saw them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub off_axis_deg: Option<f64>,
     /// True when the block entered the accelerometer fit.
     pub used: bool,
 }
@@ -119,6 +170,17 @@ pub struct AccelQuality {
     pub g_residual_rms_g: f64,
     /// Largest |g| residual, g.
     pub g_residual_max_g: f64,
+    /// The limit `g_residual_rms_g` is held to, g: the larger of the option
+    /// `max_face_residual_rms_g` and three times the noise floor.
+    #[serde(default)]
+    pub g_residual_rms_limit_g: f64,
+    /// What noise alone gives `g_residual_rms_g`: RMS over the face blocks of their reading's
+    /// standard error along the face axis, g.
+    #[serde(default)]
+    pub g_residual_noise_g: f64,
+    /// The off-axis angle equivalent to `g_residual_rms_g` (|g| = 1/cos θ), degrees.
+    #[serde(default)]
+    pub off_axis_rms_deg: f64,
     /// Full 3×3 fit, reported only (never applied).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub misalignment: Option<Misalignment>,
@@ -171,6 +233,12 @@ pub struct QualityReport {
     pub magnetometer: Option<MagQuality>,
     /// The thresholds used.
     pub options: CalibrationOptions,
+    /// Every block on a time line with its verdict (what `rotometer calibrate --check` lists).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub timeline: Vec<TimelineEntry>,
+    /// The protocol steps to repeat, and why (empty when nothing needs repeating).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub repeat: Vec<RepeatStep>,
 }
 
 impl QualityReport {
@@ -189,9 +257,11 @@ impl QualityReport {
             kinds(Transition)
         ));
         s.push_str(&format!(
-            "accelerometer: {} face blocks, |g| residual rms {:.2} mg, max {:.2} mg\n",
+            "accelerometer: {} face blocks, |g| residual rms {:.2} mg (limit {:.2} mg; ≈ {:.1}° off the axes), max {:.2} mg\n",
             self.accelerometer.blocks_used,
             self.accelerometer.g_residual_rms_g * 1000.0,
+            self.accelerometer.g_residual_rms_limit_g * 1000.0,
+            self.accelerometer.off_axis_rms_deg,
             self.accelerometer.g_residual_max_g * 1000.0
         ));
         if let Some(b) = &self.gyroscope.bias {
@@ -255,11 +325,21 @@ impl QualityReport {
         for r in &self.verdict.reasons {
             s.push_str(&format!("{} {}\n", if r.fatal { "FAIL:" } else { "note:" }, r.message));
         }
-        s.push_str(if self.verdict.passed {
-            "verdict: PASSED\n"
-        } else {
-            "verdict: FAILED\n"
-        });
+        let part = |ok: bool| if ok { "passed" } else { "FAILED" };
+        s.push_str(&format!(
+            "verdict: {} (accelerometer {}, gyroscope {}, magnetometer {})\n",
+            if self.verdict.passed { "PASSED" } else { "FAILED" },
+            part(self.verdict.accelerometer_passed),
+            part(self.verdict.gyroscope_passed),
+            match &self.magnetometer {
+                None => "none",
+                Some(_) if self.verdict.magnetometer_passed => "passed",
+                Some(_) => "not passed",
+            }
+        ));
+        for r in &self.repeat {
+            s.push_str(&format!("repeat: {}\n", r.message));
+        }
         s
     }
 }

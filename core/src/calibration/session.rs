@@ -1,17 +1,13 @@
 //! A calibration session → a device profile with its quality report ([`calibrate`]).
 
-use super::accel::{AccelObservation, fit_accelerometer, fit_misalignment};
-use super::blocks::{
-    Axis, BiasTimeline, Block, BlockKind, DetectionParams, Face, detect_blocks, face_tilt_deg, integrate_rate,
-    static_stats,
-};
-use super::gyro::{GyroScaleParams, RotationObservation, TurnProblem, fit_gyro_bias, fit_gyro_scale};
+use super::blocks::{BiasTimeline, Block, BlockKind, DetectionParams, Edge, detect_blocks};
+use super::faces::{fit_faces, rms};
+use super::gyro::{GyroScaleParams, fit_gyro_bias};
 use super::linalg::diag;
 use super::mag::{coverage, fit_ellipsoid, fit_sphere};
 use super::profile::{CalibrationProfile, LinearCalibration, MagnetometerCalibration, PROFILE_SCHEMA_VERSION};
-use super::quality::{
-    AccelQuality, GyroQuality, MagQuality, QualityReport, Reason, ReasonCode, Sensor, StaticBlockCheck, Verdict,
-};
+use super::quality::{GyroQuality, MagQuality, QualityReport, Reason, ReasonCode, Sensor, Verdict};
+use super::turns::fit_turns;
 use crate::recording::RecordingMeta;
 use crate::sample::{Sample, Vec3};
 use serde::{Deserialize, Serialize};
@@ -21,6 +17,7 @@ pub const TOOL_VERSION: &str = concat!("rotometer-core ", env!("CARGO_PKG_VERSIO
 
 /// Magnetometer checks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct MagParams {
     /// Plausible Earth field strength, µT. Defaults 25 and 65 µT (the geomagnetic range).
     pub min_field_ut: f64,
@@ -49,8 +46,10 @@ impl Default for MagParams {
     }
 }
 
-/// Everything that decides a calibration's result (stored in the quality report).
+/// Everything that decides a calibration's result (stored in the quality report). Fields
+/// missing from a stored report take their defaults.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct CalibrationOptions {
     pub detection: DetectionParams,
     /// Whole turns per rotation block in the protocol. Default 10.
@@ -61,6 +60,10 @@ pub struct CalibrationOptions {
     pub max_face_tilt_deg: f64,
     /// Largest | |a_calibrated| − 1 g | of a face block, g. Default 0.01 g (10 mg).
     pub max_g_residual_g: f64,
+    /// Largest RMS of the face blocks' |g| residual, g (raised to three times the noise floor
+    /// for a noisy accelerometer). Default 0.001 g (1 mg): gravity ≈ 2.6° off the axes, a
+    /// scale error of ≈ 0.1 % (the reasoning is in [`super::faces`]).
+    pub max_face_residual_rms_g: f64,
     /// Largest spread of the static blocks' mean rates before a (non-fatal) note, °/s.
     /// Default 0.2 °/s.
     pub max_bias_spread_dps: f64,
@@ -80,6 +83,7 @@ impl Default for CalibrationOptions {
             gyro: GyroScaleParams::default(),
             max_face_tilt_deg: 15.0,
             max_g_residual_g: 0.01,
+            max_face_residual_rms_g: 0.001,
             max_bias_spread_dps: 0.2,
             mag: MagParams::default(),
             soft_iron: false,
@@ -123,233 +127,53 @@ pub fn calibrate(
             n: samples.len(),
         });
     }
-    let blocks = blocks.unwrap_or_else(|| detect_blocks(samples, &opts.detection));
+    let detection = DetectionParams {
+        expected_turns: opts.expected_turns,
+        max_scale_error: opts.gyro.max_scale_error,
+        ..opts.detection
+    };
+    let mut blocks = blocks.unwrap_or_else(|| detect_blocks(samples, &detection));
     let mut reasons = Vec::new();
-    let fatal = |code, sensor, block, message: String| Reason {
-        code,
-        sensor,
-        fatal: true,
-        block,
-        message,
-    };
 
-    // --- Static blocks: accelerometer and gyroscope bias.
-    let mut statics = Vec::new();
-    let mut static_checks = Vec::new();
-    let mut accel_obs = Vec::new();
-    for (i, b) in blocks.iter().enumerate().filter(|(_, b)| b.kind == BlockKind::Static) {
-        let st = static_stats(samples, b.first, b.last);
-        let nearest = Face::nearest(st.mean_acc_g);
-        let up = b.up.unwrap_or(nearest);
-        let tilt_deg = face_tilt_deg(st.mean_acc_g, up);
-        let used = tilt_deg <= opts.max_face_tilt_deg;
-        if up != nearest {
-            reasons.push(fatal(
-                ReasonCode::BlockMismatch,
-                Sensor::Accelerometer,
-                Some(i),
-                format!(
-                    "static block {i} ({:.1}–{:.1} s) is declared {up} up, but the data say {nearest} ({tilt_deg:.0}° off)",
-                    b.start_s, b.end_s
-                ),
-            ));
-        } else if !used {
-            reasons.push(Reason {
-                code: ReasonCode::FaceTilted,
-                sensor: Sensor::Accelerometer,
-                fatal: false,
-                block: Some(i),
-                message: format!(
-                    "static block {i} ({:.1}–{:.1} s) is {tilt_deg:.0}° from the {up} axis: not lying on a face, not used for the accelerometer",
-                    b.start_s, b.end_s
-                ),
-            });
-        }
-        if used && up == nearest {
-            accel_obs.push(AccelObservation {
-                block: i,
-                face: up,
-                mean_acc_g: st.mean_acc_g,
-            });
-        }
-        static_checks.push(StaticBlockCheck {
-            block: i,
-            up,
-            mean_acc_g: st.mean_acc_g,
-            mean_gyr_dps: st.mean_gyr_dps,
-            tilt_deg,
-            g_residual_g: None,
-            used: used && up == nearest,
-        });
-        statics.push(st);
-    }
-    if statics.is_empty() {
-        reasons.push(fatal(
-            ReasonCode::NoStaticBlocks,
-            Sensor::Session,
-            None,
-            "no static block found (motionless for at least 2 s): is this a calibration session?".into(),
-        ));
-    }
-    let accel_fit = fit_accelerometer(&accel_obs);
-    for f in &accel_fit.missing_faces {
-        reasons.push(fatal(
-            ReasonCode::MissingFace,
-            Sensor::Accelerometer,
-            None,
-            format!(
-                "no static block with {f} up (the cube's {} face down): the {} axis' scale and bias cannot be fitted",
-                Face::new(f.axis, !f.positive),
-                f.axis
-            ),
-        ));
-    }
-    let mut g_res = Vec::new();
-    for (o, r) in accel_obs.iter().zip(&accel_fit.residuals_g) {
-        if let Some(c) = static_checks.iter_mut().find(|c| c.block == o.block) {
-            c.g_residual_g = Some(*r);
-        }
-        g_res.push(*r);
-        if r.abs() > opts.max_g_residual_g && accel_fit.missing_faces.is_empty() {
-            reasons.push(fatal(
-                ReasonCode::GResidual,
-                Sensor::Accelerometer,
-                Some(o.block),
-                format!(
-                    "static block {} ({} up) reads |g| = {:.4} g after calibration (tolerance ±{} g): the cube moved, or the sensor is not linear",
-                    o.block,
-                    o.face,
-                    1.0 + r,
-                    opts.max_g_residual_g
-                ),
-            ));
-        }
-    }
-    let accelerometer = AccelQuality {
-        blocks_used: accel_obs.len(),
-        statics: static_checks,
-        g_residual_rms_g: rms(&g_res),
-        g_residual_max_g: g_res.iter().map(|r| r.abs()).fold(0.0, f64::max),
-        misalignment: fit_misalignment(&accel_obs),
-    };
+    // --- Static blocks: accelerometer, and the rests for the gyroscope bias.
+    let faces = fit_faces(samples, &blocks, opts, &mut reasons);
 
     // --- Gyroscope bias and scale.
     let has_gyro = samples.iter().any(|s| s.gyr_dps != [0.0; 3]);
     if !has_gyro {
-        reasons.push(fatal(
+        reasons.push(Reason::fatal(
             ReasonCode::NoGyroscope,
             Sensor::Gyroscope,
             None,
             "the gyroscope channels are all zero (an accelerometer-only device?): no gyroscope calibration".into(),
         ));
     }
-    let bias = fit_gyro_bias(&statics);
+    let bias = fit_gyro_bias(&faces.statics);
     if let Some(b) = bias
         && b.spread_dps > opts.max_bias_spread_dps
     {
-        reasons.push(Reason {
-            code: ReasonCode::BiasUnstable,
-            sensor: Sensor::Gyroscope,
-            fatal: false,
-            block: None,
-            message: format!(
+        reasons.push(Reason::note(
+            ReasonCode::BiasUnstable,
+            Sensor::Gyroscope,
+            None,
+            format!(
                 "the static blocks' mean rates differ by up to {:.3} °/s (tolerance {} °/s): the bias drifted during the session (warming up?); rotation blocks use the rests beside them",
                 b.spread_dps, opts.max_bias_spread_dps
             ),
-        });
+        ));
     }
-    let timeline = BiasTimeline::new(statics.iter().map(|s| (s.t_mid_s, s.mean_gyr_dps)).collect());
-    let mut rot_obs = Vec::new();
-    for (i, b) in blocks.iter().enumerate().filter(|(_, b)| b.kind == BlockKind::Rotation) {
-        let (Some(axis), Some(direction)) = (b.axis, b.direction) else {
-            continue;
-        };
-        let (integral, abs) = integrate_rate(samples, b.first, b.last, &timeline);
-        let dominant = Axis::from_index((0..3).max_by(|&x, &y| abs[x].total_cmp(&abs[y])).unwrap_or(2));
-        if dominant != axis && has_gyro {
-            reasons.push(fatal(
-                ReasonCode::BlockMismatch,
-                Sensor::Gyroscope,
-                Some(i),
-                format!(
-                    "rotation block {i} ({:.1}–{:.1} s) is declared about {axis}, but it turned mostly about {dominant}",
-                    b.start_s, b.end_s
-                ),
-            ));
-            continue;
-        }
-        rot_obs.push(RotationObservation {
-            block: i,
-            axis,
-            direction,
-            expected_turns: b.turns.unwrap_or(opts.expected_turns),
-            integral_deg: integral,
-            duration_s: b.duration_s(),
-        });
-    }
-    let scale_fit = fit_gyro_scale(&rot_obs, &opts.gyro);
-    if has_gyro {
-        for c in &scale_fit.checks {
-            let b = &blocks[c.block];
-            let what = format!(
-                "rotation block {} ({}{} at {:.1}–{:.1} s)",
-                c.block,
-                if c.direction.sign() > 0.0 { '+' } else { '-' },
-                c.axis,
-                b.start_s,
-                b.end_s
-            );
-            let expected_turns = (c.expected_deg.abs() / 360.0).round();
-            match c.problem {
-                Some(TurnProblem::TurnCount) => reasons.push(fatal(
-                    ReasonCode::TurnCount,
-                    Sensor::Gyroscope,
-                    Some(c.block),
-                    format!(
-                        "{what}: measured {:.2} turns where {expected_turns} were expected — the count was lost; block not used",
-                        c.measured_turns
-                    ),
-                )),
-                Some(TurnProblem::WrongDirection) => reasons.push(fatal(
-                    ReasonCode::WrongDirection,
-                    Sensor::Gyroscope,
-                    Some(c.block),
-                    format!("{what}: turned {:.0}°, against its declared direction; block not used", c.measured_deg),
-                )),
-                Some(TurnProblem::TurnResidual) => reasons.push(fatal(
-                    ReasonCode::TurnResidual,
-                    Sensor::Gyroscope,
-                    Some(c.block),
-                    format!(
-                        "{what}: {:.1}° after calibration, {:+.1}° from {expected_turns} whole turns (tolerance ±{}°) — not level, or not aligned with the edge at start and end",
-                        c.calibrated_deg, c.error_deg, opts.gyro.turn_tolerance_deg
-                    ),
-                )),
-                None => {}
+    let timeline = BiasTimeline::new(faces.statics.iter().map(|s| (s.t_mid_s, s.mean_gyr_dps)).collect());
+    let scale_fit = fit_turns(samples, &blocks, &timeline, has_gyro, opts, &mut reasons);
+    // Blocks cut at a stop (see `gyro::BlockCut`) end there in the report.
+    for c in &scale_fit.checks {
+        if let (Some(cut), Some(b)) = (c.cut, blocks.get_mut(c.block)) {
+            if cut.first != b.first {
+                b.start_edge = Some(Edge::Stop);
             }
-            if c.axis_angle_deg > opts.gyro.max_axis_angle_deg && c.problem.is_none() {
-                reasons.push(Reason {
-                    code: ReasonCode::RotationAxisTilt,
-                    sensor: Sensor::Gyroscope,
-                    fatal: false,
-                    block: Some(c.block),
-                    message: format!(
-                        "{what}: the rotation axis is {:.1}° off the sensor's {} axis (sensor askew on the cube?); the scale estimate allows for it",
-                        c.axis_angle_deg, c.axis
-                    ),
-                });
+            if cut.last != b.last {
+                b.end_edge = Some(Edge::Stop);
             }
-        }
-        for (axis, dir) in &scale_fit.missing {
-            reasons.push(fatal(
-                ReasonCode::MissingRotation,
-                Sensor::Gyroscope,
-                None,
-                format!(
-                    "no usable rotation block about {axis} in the {} direction: the {axis} axis' scale cannot be fitted over both directions",
-                    dir.name()
-                ),
-            ));
+            (b.first, b.last, b.start_s, b.end_s) = (cut.first, cut.last, cut.start_s, cut.end_s);
         }
     }
     let used_turns: Vec<f64> = scale_fit
@@ -390,24 +214,35 @@ pub fn calibrate(
         r.fatal = opts.require_magnetometer;
         reasons.push(r);
     }
+    let fails = |sensor: Sensor| {
+        !reasons
+            .iter()
+            .any(|r| r.fatal && (r.sensor == sensor || r.sensor == Sensor::Session))
+    };
     let verdict = Verdict {
         passed: !reasons.iter().any(|r| r.fatal),
         magnetometer_passed,
+        accelerometer_passed: fails(Sensor::Accelerometer),
+        gyroscope_passed: fails(Sensor::Gyroscope),
         reasons,
     };
-    let report = QualityReport {
+    let mut report = QualityReport {
         verdict,
         samples: samples.len(),
         duration_s: samples[samples.len() - 1].t_s - samples[0].t_s,
         blocks,
-        accelerometer,
+        accelerometer: faces.quality,
         gyroscope,
         magnetometer: magnetometer.map(|mut m| {
             m.passed = magnetometer_passed;
             m
         }),
-        options: *opts,
+        options: CalibrationOptions { detection, ..*opts },
+        timeline: Vec::new(),
+        repeat: Vec::new(),
     };
+    report.timeline = super::check::timeline(&report);
+    report.repeat = super::check::repeat_steps(&report);
     let profile = CalibrationProfile {
         schema_version: PROFILE_SCHEMA_VERSION,
         device_id: meta.device_id.clone(),
@@ -417,7 +252,7 @@ pub fn calibrate(
             .clone()
             .filter(|t| crate::formats::timefmt::is_readable_instant(t.trim())),
         created_at: None,
-        accelerometer: accel_fit.calibration,
+        accelerometer: faces.calibration,
         gyroscope: LinearCalibration {
             k: diag(scale_fit.k_diag),
             b: bias.map(|b| b.bias_dps).unwrap_or([0.0; 3]),
@@ -441,15 +276,7 @@ fn calibrate_magnetometer(
     reasons: &mut Vec<Reason>,
 ) -> (MagQuality, Option<MagnetometerCalibration>) {
     let p = &opts.mag;
-    let mut flag = |code, message: String| {
-        reasons.push(Reason {
-            code,
-            sensor: Sensor::Magnetometer,
-            fatal: false,
-            block: None,
-            message,
-        })
-    };
+    let mut flag = |code, message: String| reasons.push(Reason::note(code, Sensor::Magnetometer, None, message));
     let mut q = MagQuality {
         samples: points.len(),
         sphere: None,
@@ -553,12 +380,4 @@ fn calibrate_magnetometer(
             passed: false,
         }),
     )
-}
-
-fn rms(v: &[f64]) -> f64 {
-    if v.is_empty() {
-        0.0
-    } else {
-        (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
-    }
 }

@@ -39,15 +39,7 @@ pub fn reported(seed: u64, rate_hz: f64) -> SessionConfig {
     cfg.steps = handled_protocol(
         10.0,
         |_| None,
-        |k| {
-            (k == 1).then_some(Handling {
-                pause_before_s: 1.0,
-                yaw_deg: -59.0,
-                tilt_deg: 10.0,
-                duration_s: 1.5,
-                rest_after_s: None,
-            })
-        },
+        |k| (k == 1).then_some(Handling::after(1.0, -59.0, 10.0)),
     );
     cfg
 }
@@ -70,6 +62,8 @@ fn random_handling(rng: &mut ChaCha8Rng) -> Handling {
         tilt_deg: rng.random_range(3.0..25.0),
         duration_s: rng.random_range(0.8..2.0),
         rest_after_s: Some(rng.random_range(0.4..1.6)),
+        yaw_first: false,
+        hand_accel_g: None,
     }
 }
 
@@ -152,6 +146,24 @@ pub fn cases(seed: u64, rate_hz: f64) -> Vec<Case> {
     add(
         "hurried",
         "all of the above at once, sensor 3–4 cm off the turning point",
+        c,
+        Expect::Pass,
+    );
+    let mut c = base(seed, rate_hz);
+    c.steps = handled_protocol(
+        10.0,
+        |_| None,
+        |k| {
+            (k == 1).then_some(Handling {
+                yaw_first: true,
+                hand_accel_g: Some(0.0),
+                ..Handling::after(1.0, -45.0, 20.0)
+            })
+        },
+    );
+    add(
+        "gentle_lift",
+        "1 s stop after −z, then lifted so gently the accelerometer misses it, turned 45° level, tilted",
         c,
         Expect::Pass,
     );

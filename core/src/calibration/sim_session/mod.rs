@@ -165,6 +165,10 @@ pub struct PerformedRotation {
     pub end_s: f64,
     /// Pauses inside the block (hands off), start and end, s.
     pub pauses_s: Vec<(f64, f64)>,
+    /// How long the cube lay still right before and right after the block, s (a rest, or the
+    /// short stop before or after handling).
+    pub still_before_s: f64,
+    pub still_after_s: f64,
 }
 
 /// A generated session with its ground truth.
@@ -268,7 +272,7 @@ impl Builder<'_> {
                 dur,
                 angle_rad: angle,
             }],
-            hand: true,
+            hand_g: self.op.hand_accel_g,
         };
         let t0 = self.t;
         self.push(seg, dur);
@@ -290,6 +294,14 @@ impl Builder<'_> {
             .pause_in_block_s
             .map(|r| (self.rng.random_range(0.15..0.85) * total, uniform(&mut self.rng, r)));
         let (t_start, mut pauses_s, mut paused) = (self.t, Vec::new(), false);
+        let still_before_s = match self.segs.last() {
+            Some(Timed {
+                seg: Segment::Rest { .. },
+                dur,
+                ..
+            }) => *dur,
+            _ => 0.0,
+        };
         let mut done = 0.0;
         while done < total - 1e-9 {
             let mut angle = uniform(&mut self.rng, op.stroke_deg) * deg;
@@ -309,7 +321,7 @@ impl Builder<'_> {
                     dur,
                     angle_rad: angle,
                 }],
-                hand: false,
+                hand_g: 0.0,
             };
             self.push(stroke, dur);
             done += angle;
@@ -333,7 +345,7 @@ impl Builder<'_> {
                             angle_rad: -a,
                         },
                     ],
-                    hand: false,
+                    hand_g: 0.0,
                 }
             } else {
                 Segment::Rest { q: self.q }
@@ -357,6 +369,8 @@ impl Builder<'_> {
             start_s: t_start,
             end_s: self.t,
             pauses_s,
+            still_before_s,
+            still_after_s: 0.0,
         });
     }
 
@@ -376,7 +390,16 @@ impl Builder<'_> {
         let b = Quaternion::from_axis_angle(p, -tilt).rotate(e);
         let t0 = self.t;
         let d = h.duration_s.max(0.1);
-        for (u, angle, dur) in [(p, tilt, 0.3 * d), (b, h.yaw_deg * deg, 0.4 * d), (p, -tilt, 0.3 * d)] {
+        let hand_g = h.hand_accel_g.unwrap_or(self.op.hand_accel_g);
+        let yaw = h.yaw_deg * deg;
+        // Tilt, turn about the vertical, tilt back; or (yaw_first) turn while level, then tilt
+        // and set down tilted back.
+        let moves = if h.yaw_first {
+            [(e, yaw, 0.4 * d), (p, tilt, 0.3 * d), (p, -tilt, 0.3 * d)]
+        } else {
+            [(p, tilt, 0.3 * d), (b, yaw, 0.4 * d), (p, -tilt, 0.3 * d)]
+        };
+        for (u, angle, dur) in moves {
             let seg = Segment::Axis {
                 q0: self.q,
                 u,
@@ -385,7 +408,7 @@ impl Builder<'_> {
                     dur,
                     angle_rad: angle,
                 }],
-                hand: true,
+                hand_g,
             };
             self.push(seg, dur);
         }
@@ -417,7 +440,16 @@ impl Builder<'_> {
             qq = qq.mul(&exp_rotation(mid, grid_dt)).normalized();
         }
         let t0 = self.t;
-        self.push(Segment::Free { grid_dt, qs, tumble }, duration_s);
+        let hand_g = self.op.hand_accel_g;
+        self.push(
+            Segment::Free {
+                grid_dt,
+                qs,
+                tumble,
+                hand_g,
+            },
+            duration_s,
+        );
         self.parts.push((BlockKind::FreeRotation, t0, self.t));
     }
 }
@@ -454,7 +486,11 @@ pub fn simulate_session(cfg: &SessionConfig) -> SimulatedSession {
             }
             Step::Rotate { direction, turns } => {
                 b.rotate(direction, turns);
+                let t0 = b.t;
                 b.end_rest(next, None);
+                if let Some(r) = b.rotations.last_mut() {
+                    r.still_after_s = b.t - t0;
+                }
             }
             Step::FreeRotation { duration_s } => {
                 b.tumble(duration_s);
@@ -514,10 +550,9 @@ pub fn simulate_session(cfg: &SessionConfig) -> SimulatedSession {
         let r = st.q.rotation_matrix(); // v_earth = R v_cube
         let to_sensor = |v_earth: Vec3| mat_vec(&mount_t, mat_vec(&transpose(&r), v_earth));
         let mut f_earth = [0.0, 0.0, 1.0];
-        if st.hand {
+        if st.hand_g > 0.0 {
             for (i, f) in f_earth.iter_mut().enumerate() {
-                *f +=
-                    op.hand_accel_g * (2.0 * std::f64::consts::PI * (0.7 + 0.3 * i as f64) * ts + hand_phase[i]).sin();
+                *f += st.hand_g * (2.0 * std::f64::consts::PI * (0.7 + 0.3 * i as f64) * ts + hand_phase[i]).sin();
             }
         }
         let mut acc_t = to_sensor(f_earth);

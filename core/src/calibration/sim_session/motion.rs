@@ -40,19 +40,20 @@ pub(super) enum Segment {
     Rest {
         q: Quaternion,
     },
-    /// Rotation about a body-fixed unit axis `u` through strokes; `hand`: the hand moves the
-    /// cube through space (its linear acceleration is felt).
+    /// Rotation about a body-fixed unit axis `u` through strokes; `hand_g`: amplitude of the
+    /// hand's linear acceleration while it moves the cube through space, g (0 on the table).
     Axis {
         q0: Quaternion,
         u: Vec3,
         strokes: Vec<Stroke>,
-        hand: bool,
+        hand_g: f64,
     },
-    /// Tumbling: orientation on a fine grid, rate from sinusoids.
+    /// Tumbling in the hand: orientation on a fine grid, rate from sinusoids.
     Free {
         grid_dt: f64,
         qs: Vec<Quaternion>,
         tumble: Tumble,
+        hand_g: f64,
     },
 }
 
@@ -101,8 +102,8 @@ pub(super) struct State {
     pub w: Vec3,
     /// Body angular acceleration, rad/s².
     pub alpha: Vec3,
-    /// In the hand (its linear acceleration is felt).
-    pub hand: bool,
+    /// Amplitude of the hand's linear acceleration, g (0: on the table).
+    pub hand_g: f64,
 }
 
 impl Segment {
@@ -113,9 +114,9 @@ impl Segment {
                 q: *q,
                 w: [0.0; 3],
                 alpha: [0.0; 3],
-                hand: false,
+                hand_g: 0.0,
             },
-            Segment::Axis { q0, u, strokes, hand } => {
+            Segment::Axis { q0, u, strokes, hand_g } => {
                 let (mut angle, mut rate, mut acc) = (0.0, 0.0, 0.0);
                 for s in strokes {
                     let (a, r, d) = s.eval(t);
@@ -127,10 +128,15 @@ impl Segment {
                     q: q0.mul(&Quaternion::from_axis_angle(*u, angle)),
                     w: scale(*u, rate),
                     alpha: scale(*u, acc),
-                    hand: *hand,
+                    hand_g: *hand_g,
                 }
             }
-            Segment::Free { grid_dt, qs, tumble } => {
+            Segment::Free {
+                grid_dt,
+                qs,
+                tumble,
+                hand_g,
+            } => {
                 let k = ((t / grid_dt).floor() as usize).min(qs.len() - 1);
                 let rest = t - k as f64 * grid_dt;
                 let q = qs[k]
@@ -140,7 +146,7 @@ impl Segment {
                     q,
                     w: tumble.rate(t),
                     alpha: tumble.rate_derivative(t),
-                    hand: true,
+                    hand_g: *hand_g,
                 }
             }
         }

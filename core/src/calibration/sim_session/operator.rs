@@ -109,6 +109,28 @@ pub struct Handling {
     pub duration_s: f64,
     /// The rest after setting the cube down, s; `None`: the operator's usual rest.
     pub rest_after_s: Option<f64>,
+    /// Turn first, with the cube still level, then tilt it (the turn looks like more turning
+    /// on the table until the tilt). Default order: tilt, turn, set down.
+    pub yaw_first: bool,
+    /// Amplitude of the hand's linear acceleration, g; `None`: the operator's usual
+    /// ([`Operator::hand_accel_g`]); 0 for a lift so gentle the accelerometer does not feel it.
+    pub hand_accel_g: Option<f64>,
+}
+
+impl Handling {
+    /// A lift right after a block: a stop of `pause_before_s`, a turn of `yaw_deg` and a tilt
+    /// of `tilt_deg` in 1.5 s, then the usual rest.
+    pub fn after(pause_before_s: f64, yaw_deg: f64, tilt_deg: f64) -> Self {
+        Self {
+            pause_before_s,
+            yaw_deg,
+            tilt_deg,
+            duration_s: 1.5,
+            rest_after_s: None,
+            yaw_first: false,
+            hand_accel_g: None,
+        }
+    }
 }
 
 /// One step of the protocol as the operator performs it. Every step ends with a rest on the

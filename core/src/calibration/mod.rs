@@ -36,3 +36,5 @@ pub use session::{Calibration, CalibrationError, CalibrationOptions, calibrate};
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_operators;

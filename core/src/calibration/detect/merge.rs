@@ -135,3 +135,29 @@ fn best_partition(chain: &[usize], whole: &impl Fn(usize, usize) -> bool) -> Vec
     }
     best.pop().map(|b| b.2).unwrap_or_default()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::best_partition;
+
+    /// Pieces with these turns; a run is whole when it sums to 10 ± 0.4.
+    fn partition(turns: &[f64]) -> Vec<(usize, usize)> {
+        let chain: Vec<usize> = (0..turns.len()).collect();
+        let whole = |a: usize, b: usize| (turns[a..=b].iter().sum::<f64>() - 10.0).abs() <= 0.4;
+        best_partition(&chain, &whole)
+    }
+
+    #[test]
+    fn pieces_join_into_whole_blocks_but_whole_blocks_stay_apart() {
+        // A pause after four turns.
+        assert_eq!(partition(&[4.0, 6.0]), vec![(0, 1)]);
+        // Two pauses.
+        assert_eq!(partition(&[3.0, 3.5, 3.5]), vec![(0, 2)]);
+        // A block repeated: ten and ten stay two blocks.
+        assert_eq!(partition(&[10.0, 10.0]), Vec::<(usize, usize)>::new());
+        // A whole block, then one with a pause in it.
+        assert_eq!(partition(&[10.0, 2.0, 8.0]), vec![(1, 2)]);
+        // Nothing adds up: nothing joined (the pieces stay, and fail on their own).
+        assert_eq!(partition(&[4.0, 4.0]), Vec::<(usize, usize)>::new());
+    }
+}

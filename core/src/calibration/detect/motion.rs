@@ -13,7 +13,7 @@ use super::statics::Prefix;
 use crate::calibration::blocks::{
     Axis, BiasTimeline, Block, BlockKind, DetectionParams, Edge, Face, RotationDirection, integrate_rate,
 };
-use crate::calibration::linalg::{angle_deg, scale};
+use crate::calibration::linalg::{add, angle_deg, dot, scale, sub};
 use crate::sample::{Sample, norm};
 
 /// What the motion segmentation needs to know about the session.
@@ -99,15 +99,17 @@ pub(super) fn segment_motion(
         while k < last && ctx.face_at(k + 1) == Some(f) {
             k += 1;
         }
-        let b = k;
+        let run_end = k;
         k += 1;
-        if b > a + 1
-            && let Some(mut piece) = ctx.rotation_on(a, b, f, ctx.p.rotation_piece_min_deg)
-        {
-            piece.start_edge = Some(if a == first { outer(after_rest) } else { Edge::Handling });
-            piece.end_edge = Some(if b == last { outer(before_rest) } else { Edge::Handling });
-            trim_still_ends(ctx, &mut piece);
-            pieces.push(piece);
+        for (a, b) in level_parts(ctx, a, run_end, f) {
+            if b > a + 1
+                && let Some(mut piece) = ctx.rotation_on(a, b, f, ctx.p.rotation_piece_min_deg)
+            {
+                piece.start_edge = Some(if a == first { outer(after_rest) } else { Edge::Handling });
+                piece.end_edge = Some(if b == last { outer(before_rest) } else { Edge::Handling });
+                trim_still_ends(ctx, &mut piece);
+                pieces.push(piece);
+            }
         }
     }
     if pieces.is_empty() {
@@ -140,6 +142,75 @@ pub(super) fn segment_motion(
     if cursor < last {
         out.push(classify_one(ctx, cursor, last));
     }
+}
+
+/// Largest rotation away from a run's turning axis within [`TILT_WINDOW_S`] before the cube
+/// counts as tilted off its face, degrees. Turning on the table turns it about one body axis
+/// only; a re-grip rocks it by a few degrees and back. Lifting it tilts it by 10° or more.
+const TILT_MAX_DEG: f64 = 8.0;
+/// The window of [`TILT_MAX_DEG`], s.
+const TILT_WINDOW_S: f64 = 1.0;
+
+/// The parts of a run on one face where the cube did not tilt (by the gyroscope): the
+/// accelerometer test misses a tilt when the hand's acceleration happens to make up for it, the
+/// gyroscope does not. The run's turning axis is the mean direction of its rate, each sample
+/// counted in the sense of the face's axis (so turns both ways add up).
+fn level_parts(ctx: &Ctx, a: usize, b: usize, face: Face) -> Vec<(usize, usize)> {
+    if b <= a + 2 {
+        return vec![(a, b)];
+    }
+    let e = face.axis.unit();
+    let mut sum = [0.0; 3];
+    for k in a..=b {
+        let w = sub(ctx.samples[k].gyr_dps, ctx.bias.at(ctx.samples[k].t_s));
+        let s = if dot(w, e) >= 0.0 { 1.0 } else { -1.0 };
+        sum = add(sum, scale(w, s));
+    }
+    let len = norm(sum);
+    if len == 0.0 {
+        return vec![(a, b)];
+    }
+    let n = scale(sum, 1.0 / len);
+    // Prefix sums of the rotation perpendicular to n, degrees.
+    let mut cum = vec![[0.0; 3]; b - a + 1];
+    let perp = |k: usize| {
+        let w = sub(ctx.samples[k].gyr_dps, ctx.bias.at(ctx.samples[k].t_s));
+        let along = dot(w, n);
+        sub(w, scale(n, along))
+    };
+    let mut prev = perp(a);
+    for k in a + 1..=b {
+        let cur = perp(k);
+        let dt = ctx.samples[k].t_s - ctx.samples[k - 1].t_s;
+        let step = scale(add(prev, cur), 0.5 * dt);
+        cum[k - a] = add(cum[k - a - 1], step);
+        prev = cur;
+    }
+    let dt = (ctx.samples[b].t_s - ctx.samples[a].t_s) / (b - a) as f64;
+    let half = if dt > 0.0 {
+        (TILT_WINDOW_S / 2.0 / dt).round() as usize
+    } else {
+        1
+    };
+    let tilted = |k: usize| {
+        let (x, y) = ((k - a).saturating_sub(half), (k - a + half).min(b - a));
+        norm(sub(cum[y], cum[x])) > TILT_MAX_DEG
+    };
+    let mut out = Vec::new();
+    let mut k = a;
+    while k <= b {
+        if tilted(k) {
+            k += 1;
+            continue;
+        }
+        let s = k;
+        while k < b && !tilted(k + 1) {
+            k += 1;
+        }
+        out.push((s, k));
+        k += 1;
+    }
+    out
 }
 
 /// Below this rate (bias removed, averaged over 0.1 s) the cube is still, °/s: 25 times the
@@ -183,7 +254,7 @@ fn trim_still_ends(ctx: &Ctx, piece: &mut Block) {
             (k + ctx.half_face / 2).min(ctx.prefix.len() - 1),
         );
         let (mean, _) = ctx.prefix.gyr(a, b);
-        norm(crate::calibration::linalg::sub(mean, ctx.bias.at(ctx.samples[k].t_s))) >= STILL_DPS
+        norm(sub(mean, ctx.bias.at(ctx.samples[k].t_s))) >= STILL_DPS
     };
     let (mut a, mut b) = (piece.first, piece.last);
     if piece.start_edge == Some(Edge::Handling) {

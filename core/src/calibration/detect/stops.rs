@@ -56,3 +56,39 @@ pub fn stops(
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stop_inside_turning_is_found_and_a_quick_regrip_is_not() {
+        let bias = BiasTimeline::new(vec![(0.0, [0.3, 0.0, -0.2])]);
+        // 100 Hz: turning at 200 °/s, still for 0.2 s, turning, still for 0.8 s, turning.
+        let rate = |t: f64| {
+            if (1.0..1.2).contains(&t) || (2.0..2.8).contains(&t) {
+                0.0
+            } else {
+                200.0
+            }
+        };
+        let samples: Vec<Sample> = (0..400)
+            .map(|k| {
+                let t = k as f64 * 0.01;
+                Sample {
+                    t_s: t,
+                    acc_g: [0.0, 0.0, 1.0],
+                    gyr_dps: [0.3, 0.0, rate(t) - 0.2],
+                    mag_ut: None,
+                }
+            })
+            .collect();
+        let found = stops(&samples, 0, 399, &bias, &DetectionParams::default());
+        assert_eq!(found.len(), 1, "{found:?}");
+        let (a, b) = found[0];
+        assert!(
+            (samples[a].t_s - 2.05).abs() < 0.03 && (samples[b].t_s - 2.74).abs() < 0.03,
+            "{a} {b}"
+        );
+    }
+}

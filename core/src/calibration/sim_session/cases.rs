@@ -168,6 +168,24 @@ pub fn cases(seed: u64, rate_hz: f64) -> Vec<Case> {
         Expect::Pass,
     );
     let mut c = base(seed, rate_hz);
+    c.steps = handled_protocol(
+        10.0,
+        |_| None,
+        |k| {
+            (k == 1).then_some(Handling {
+                yaw_first: true,
+                hand_accel_g: Some(0.0),
+                ..Handling::after(0.0, -45.0, 20.0)
+            })
+        },
+    );
+    add(
+        "no_stop_lift",
+        "as gentle_lift, but no stop at all before the lift: −z left out, z from +z alone",
+        c,
+        Expect::Pass,
+    );
+    let mut c = base(seed, rate_hz);
     c.operator.table_tilt_deg = 5.0;
     add(
         "tilted_table",

@@ -159,10 +159,12 @@ pub struct PerformedRotation {
     pub direction: RotationDirection,
     /// The angle really turned, degrees (the whole turns plus the alignment error).
     pub angle_deg: f64,
-    /// From the start of the first stroke to the end of the last (re-grip pauses and pauses
-    /// inside the block included), s.
+    /// From the start of the first stroke to the end of the re-grip after the last (re-grip
+    /// pauses and pauses inside the block included), s.
     pub start_s: f64,
     pub end_s: f64,
+    /// When the last stroke ended, s (`end_s` less the last re-grip).
+    pub last_stroke_end_s: f64,
     /// Pauses inside the block (hands off), start and end, s.
     pub pauses_s: Vec<(f64, f64)>,
     /// How long the cube lay still right before and right after the block, s (a rest, or the
@@ -303,6 +305,7 @@ impl Builder<'_> {
             _ => 0.0,
         };
         let mut done = 0.0;
+        let mut last_stroke_end_s = self.t;
         while done < total - 1e-9 {
             let mut angle = uniform(&mut self.rng, op.stroke_deg) * deg;
             if total - done < angle * 1.5 {
@@ -324,6 +327,7 @@ impl Builder<'_> {
                 hand_g: 0.0,
             };
             self.push(stroke, dur);
+            last_stroke_end_s = self.t;
             done += angle;
             // The re-grip: the hand lets go, or rocks the cube on the table while it grips.
             let gap = uniform(&mut self.rng, op.regrip_s);
@@ -368,6 +372,7 @@ impl Builder<'_> {
             angle_deg: total / deg,
             start_s: t_start,
             end_s: self.t,
+            last_stroke_end_s,
             pauses_s,
             still_before_s,
             still_after_s: 0.0,

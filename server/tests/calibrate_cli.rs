@@ -142,3 +142,76 @@ fn a_bad_block_list_is_refused_naming_file_and_field() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// `--check`: every block on a time line with its verdict, and the step to repeat; `--json` the
+/// same as JSON; no profile in either case.
+#[test]
+fn check_lists_the_blocks_and_the_step_to_repeat() {
+    let d = workdir("check");
+    let csv = d.join("session.csv");
+    let mut steps = protocol(10.0);
+    steps[2] = Step::Rotate {
+        direction: RotationDirection::Negative,
+        turns: 9.0,
+    };
+    write_session(
+        &csv,
+        &SessionConfig {
+            steps,
+            ..SessionConfig::default()
+        },
+    );
+    let o = rotometer(&[csv.to_str().unwrap(), "--check"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{stdout}");
+    assert!(stderr.contains("failed") && stderr.contains("repeat"), "{stderr}");
+    let rows: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.split_whitespace().next().is_some_and(|b| b.parse::<usize>().is_ok()))
+        .collect();
+    assert!(rows.len() >= 20, "{stdout}");
+    let failed: Vec<&&str> = rows.iter().filter(|l| l.ends_with("FAILED")).collect();
+    assert_eq!(failed.len(), 1, "{stdout}");
+    assert!(failed[0].contains("rotation") && failed[0].contains("-z"), "{stdout}");
+    assert!(
+        stdout.contains("repeat step 2") && stdout.contains("about z"),
+        "{stdout}"
+    );
+    // JSON: the same time line, machine-readable.
+    let o = rotometer(&[csv.to_str().unwrap(), "--check", "--json"]);
+    assert!(!o.status.success());
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["passed"], false);
+    assert_eq!(j["gyroscope_passed"], false);
+    assert_eq!(j["accelerometer_passed"], true);
+    let timeline = j["timeline"].as_array().unwrap();
+    assert_eq!(timeline.len(), rows.len());
+    let bad: Vec<_> = timeline.iter().filter(|e| e["verdict"] == "failed").collect();
+    assert_eq!(bad.len(), 1);
+    assert_eq!(bad[0]["kind"], "rotation");
+    assert_eq!(bad[0]["axis"], "z");
+    assert_eq!(bad[0]["direction"], "negative");
+    assert_eq!(bad[0]["reasons"][0], "turn_count");
+    assert!(bad[0]["start_s"].as_f64().unwrap() < bad[0]["end_s"].as_f64().unwrap());
+    let repeat = j["repeat"].as_array().unwrap();
+    assert!(
+        repeat
+            .iter()
+            .any(|s| s["step"] == 2 && s["axis"] == "z" && s["required"] == true),
+        "{repeat:?}"
+    );
+    // A good session: exit 0, nothing to repeat; --check writes no profile and refuses --out.
+    write_session(&csv, &SessionConfig::default());
+    let o = rotometer(&[csv.to_str().unwrap(), "--check"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.contains("PASSED") && stdout.contains("nothing to repeat"),
+        "{stdout}"
+    );
+    let out = d.join("p.json");
+    let o = rotometer(&[csv.to_str().unwrap(), "--check", "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success() && !out.exists());
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -75,6 +75,48 @@ pub struct RepeatStep {
     pub message: String,
 }
 
+/// What `rotometer calibrate --check --json` prints: the verdicts, the time line and the steps
+/// to repeat.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionCheck {
+    /// The session file.
+    pub session: String,
+    pub passed: bool,
+    pub accelerometer_passed: bool,
+    pub gyroscope_passed: bool,
+    pub magnetometer_passed: bool,
+    pub samples: usize,
+    pub duration_s: f64,
+    pub timeline: Vec<TimelineEntry>,
+    pub repeat: Vec<RepeatStep>,
+    /// Every finding (those about a block are in the time line too).
+    pub reasons: Vec<Reason>,
+}
+
+/// The check of a report (its stored time line, or one built from its blocks).
+pub fn session_check(r: &QualityReport, session: &str) -> SessionCheck {
+    SessionCheck {
+        session: session.to_string(),
+        passed: r.verdict.passed,
+        accelerometer_passed: r.verdict.accelerometer_passed,
+        gyroscope_passed: r.verdict.gyroscope_passed,
+        magnetometer_passed: r.verdict.magnetometer_passed,
+        samples: r.samples,
+        duration_s: r.duration_s,
+        timeline: if r.timeline.is_empty() {
+            timeline(r)
+        } else {
+            r.timeline.clone()
+        },
+        repeat: if r.repeat.is_empty() {
+            repeat_steps(r)
+        } else {
+            r.repeat.clone()
+        },
+        reasons: r.verdict.reasons.clone(),
+    }
+}
+
 /// The time line of a report's blocks.
 pub fn timeline(r: &QualityReport) -> Vec<TimelineEntry> {
     r.blocks
@@ -288,7 +330,7 @@ pub fn render(r: &QualityReport, source: &str) -> String {
                 (Some(a), Some(d)) => format!(
                     "{}{a}{}",
                     if d.sign() > 0.0 { '+' } else { '-' },
-                    e.up.map(|f| format!(" on {f}")).unwrap_or_default()
+                    e.up.map(|f| format!(", {f} up")).unwrap_or_default()
                 ),
                 _ => String::new(),
             },

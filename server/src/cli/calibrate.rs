@@ -3,11 +3,12 @@
 //! The blocks of the session are detected (or taken from `--blocks`), the accelerometer,
 //! gyroscope and magnetometer are fitted, and every check's findings are printed. A session that
 //! fails a check writes no profile unless `--force` (the profile then carries the failing verdict
-//! in its quality report). See docs/calibration.md.
+//! in its quality report). `--check` lists the session's blocks on a time line with their
+//! verdicts and the protocol steps to repeat, and writes no profile. See docs/calibration.md.
 
 use anyhow::{Context, bail};
 use rotometer_core::SampleSource;
-use rotometer_core::calibration::{BlockList, CalibrationOptions, calibrate};
+use rotometer_core::calibration::{BlockList, CalibrationOptions, calibrate, check};
 use rotometer_core::source::read_all;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -41,6 +42,14 @@ pub struct Args {
     /// Also write the quality report (JSON) here — written for failing sessions too.
     #[arg(long)]
     pub report: Option<PathBuf>,
+    /// Check the session instead of writing a profile: every detected block on a time line
+    /// (start/end, kind, axis and direction or face, turns, verdict and reason) and the steps
+    /// to repeat, on standard output. Exits non-zero when the session fails.
+    #[arg(long, conflicts_with_all = ["out", "force"])]
+    pub check: bool,
+    /// With --check: print the check as JSON.
+    #[arg(long, requires = "check")]
+    pub json: bool,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -83,6 +92,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("--turns must be at least 1");
     }
     let mut cal = calibrate(&samples, &meta, blocks, &opts)?;
+    if args.check {
+        if let Some(path) = &args.report {
+            write_atomically(path, &serde_json::to_string_pretty(&cal.report)?)?;
+        }
+        return print_check(&cal.report, &name, args.json);
+    }
     eprint!("{}", cal.report.summary());
     if meta.device_id.is_none() {
         eprintln!(
@@ -116,6 +131,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             out.write_all(json.as_bytes())?;
             out.write_all(b"\n")?;
         }
+    }
+    Ok(())
+}
+
+/// `--check`: the time line and the steps to repeat on standard output; an error (non-zero exit)
+/// when the session fails.
+fn print_check(report: &rotometer_core::calibration::QualityReport, name: &str, json: bool) -> anyhow::Result<()> {
+    let text = if json {
+        format!(
+            "{}\n",
+            serde_json::to_string_pretty(&check::session_check(report, name))?
+        )
+    } else {
+        check::render(report, name)
+    };
+    std::io::stdout().lock().write_all(text.as_bytes())?;
+    if !report.verdict.passed {
+        let n = report.verdict.reasons.iter().filter(|r| r.fatal).count();
+        bail!("{name}: calibration session failed {n} check(s); repeat the steps listed");
     }
     Ok(())
 }

@@ -570,6 +570,18 @@ describe('dashboard', () => {
     assert.equal(list.items.length, 2);
     const v2 = list.items.find((p) => p.version === 2);
     assert.equal(v2.source, 'session');
+    // The session's blocks on a time line with their verdicts, and nothing to repeat.
+    await page.click('#profiles-table >> text=v2');
+    await page.locator('#profile-detail h3', { hasText: 'Profile v2' }).waitFor();
+    const rows = page.locator('#calibration-timeline tbody tr');
+    await rows.first().waitFor();
+    const texts = await rows.allInnerTexts();
+    assert.ok(texts.length >= 20, `${texts.length} blocks`);
+    assert.equal(texts.filter((t) => /\trotation\t/.test(t)).length, 6, texts.join('\n'));
+    assert.ok(texts.filter((t) => /\trotation\t/.test(t)).every((t) => /\tok\t/.test(t)), texts.join('\n'));
+    assert.equal(await page.locator('#calibration-bar .cal-seg').count(), texts.length);
+    assert.match(await page.locator('#calibration-repeat').innerText(), /Nothing to repeat/);
+    assert.match(await page.locator('#quality-summary').innerText(), /limit 1\.00 mg/);
     await screenshot(page, '08b-devices-session');
   });
 

@@ -1,6 +1,7 @@
 // Devices and calibrations: the study's devices, each device's calibration profile versions
-// (validity, magnetometer verdict, quality report), a form to add a device, and the upload of
-// a calibration session (→ calibrate job) or a profile JSON.
+// (validity, magnetometer verdict, quality report with the session's blocks on a time line and
+// the steps to repeat), a form to add a device, and the upload of a calibration session
+// (→ calibrate job) or a profile JSON.
 
 import { ApiError, get, listAll, me, post, seg, uploadFile, waitForJob } from '../api.js';
 import { badge, h, mount, notice, table } from '../dom.js';
@@ -8,6 +9,7 @@ import { fmtBytes, fmtInstant, fmtInt, fmtNum } from '../format.js';
 import { link } from '../router.js';
 import { jobStateBadge, progressBar } from './overview.js';
 import { can } from '../roles.js';
+import { barSegments, blockWhat, kindName, repeatSteps, timelineRows } from '../calibration.js';
 
 /** Whether a profile version applies now: valid_from ≤ now < valid_to (open-ended when null). */
 export function validNow(p, now = new Date().toISOString()) {
@@ -81,16 +83,59 @@ function qualitySummary(q) {
   const v = q.verdict || {};
   const reasons = v.reasons || [];
   const figures = [];
-  if (q.accelerometer?.g_residual_rms_g !== undefined) figures.push(['Accelerometer |g| residual, RMS', `${fmtNum(q.accelerometer.g_residual_rms_g * 1000, 1)} mg`]);
+  if (q.accelerometer?.g_residual_rms_g !== undefined) {
+    const limit = q.accelerometer.g_residual_rms_limit_g;
+    figures.push(['Accelerometer |g| residual, RMS', `${fmtNum(q.accelerometer.g_residual_rms_g * 1000, 2)} mg${limit ? ` (limit ${fmtNum(limit * 1000, 2)} mg)` : ''}`]);
+  }
   if (q.gyroscope?.scale_error_pct) figures.push(['Gyroscope scale error', `${q.gyroscope.scale_error_pct.map((x) => fmtNum(x, 2)).join(', ')} %`]);
   if (q.gyroscope?.turn_error_rms_deg !== undefined) figures.push(['Gyroscope turn error, RMS', `${fmtNum(q.gyroscope.turn_error_rms_deg, 2)}°`]);
   if (q.magnetometer?.field_ut !== undefined && q.magnetometer?.field_ut !== null) figures.push(['Magnetic field strength', `${fmtNum(q.magnetometer.field_ut, 1)} µT`]);
   if (q.duration_s !== undefined) figures.push(['Session', `${fmtNum(q.duration_s, 0)} s, ${fmtInt(q.samples)} samples`]);
+  const part = (name, ok) => (ok === undefined ? null : [` · ${name}: `, ok ? badge('passed', 'ok') : badge('failed', 'err')]);
   return h('div', { id: 'quality-summary' },
-    h('p', {}, 'Verdict: ', v.passed ? badge('passed', 'ok') : badge('not passed', 'err'), ' · magnetometer: ',
+    h('p', {}, 'Verdict: ', v.passed ? badge('passed', 'ok') : badge('not passed', 'err'),
+      part('accelerometer', v.accelerometer_passed), part('gyroscope', v.gyroscope_passed), ' · magnetometer: ',
       v.magnetometer_passed ? badge('passed', 'ok') : badge('not passed', 'warn')),
     figures.length ? h('dl', { class: 'kv' }, figures.map(([k, val]) => [h('dt', {}, k), h('dd', {}, val)])) : null,
-    reasons.length ? h('ul', {}, reasons.map((r) => h('li', {}, r.fatal ? badge('fatal', 'err') : badge(r.sensor || 'note', 'neutral'), ' ', r.message))) : null);
+    reasons.length ? h('ul', {}, reasons.map((r) => h('li', {}, r.fatal ? badge('fatal', 'err') : badge(r.sensor || 'note', 'neutral'), ' ', r.message))) : null,
+    sessionTimeline(q));
+}
+
+const VERDICT_BADGE = { ok: ['ok', 'ok'], warning: ['warning', 'warn'], failed: ['failed', 'err'], unused: ['not used', 'neutral'] };
+
+/** The session's blocks on a time line (a bar, then a table) and the steps to repeat. */
+function sessionTimeline(q) {
+  const rows = timelineRows(q);
+  if (!rows.length) return null;
+  const steps = repeatSteps(q);
+  const bar = h('div', { class: 'cal-bar', id: 'calibration-bar', role: 'img', 'aria-label': 'The session\'s blocks over time' },
+    barSegments(rows, q.duration_s).map((seg) => {
+      const r = rows.find((x) => x.block === seg.block);
+      return h('span', {
+        class: `cal-seg cal-${seg.kind} cal-v-${seg.verdict}`,
+        style: { left: `${seg.left_pct}%`, width: `${seg.width_pct}%` },
+        title: `${r.block}: ${kindName(r.kind)} ${blockWhat(r)} ${fmtNum(r.start_s, 1)}–${fmtNum(r.end_s, 1)} s (${r.verdict})`,
+      });
+    }));
+  const list = h('div', { class: 'table-wrap' }, table([
+    { label: 'Block', class: 'num', cell: (r) => String(r.block) },
+    { label: 'Start, s', class: 'num', cell: (r) => fmtNum(r.start_s, 2) },
+    { label: 'End, s', class: 'num', cell: (r) => fmtNum(r.end_s, 2) },
+    { label: 'Kind', cell: (r) => kindName(r.kind) },
+    { label: 'What', cell: (r) => blockWhat(r) },
+    { label: 'Turns', class: 'num', cell: (r) => (r.turns === undefined || r.turns === null ? '' : fmtNum(r.turns, 2)) },
+    { label: 'Error', class: 'num', cell: (r) => (r.error_deg === undefined || r.error_deg === null ? '' : `${fmtNum(r.error_deg, 1)}°`) },
+    { label: 'Edges', cell: (r) => (r.start_edge && r.end_edge ? `${r.start_edge} / ${r.end_edge}` : '') },
+    { label: 'Verdict', cell: (r) => badge(...(VERDICT_BADGE[r.verdict] || [r.verdict, 'neutral'])) },
+    { label: 'Reason', cell: (r) => r.reason || '' },
+  ], rows, { id: 'calibration-timeline' }));
+  return h('div', { id: 'calibration-blocks' },
+    h('h4', {}, 'Blocks of the session'),
+    bar,
+    list,
+    steps.length
+      ? h('ul', { id: 'calibration-repeat' }, steps.map((st) => h('li', {}, st.required ? badge('repeat', 'err') : badge('advice', 'warn'), ' ', st.message)))
+      : h('p', { id: 'calibration-repeat', class: 'muted' }, 'Nothing to repeat.'));
 }
 
 /** Any JSON value as nested lists (objects: key/value; arrays of scalars inline). */

@@ -4,7 +4,8 @@
 //!
 //! `cargo run -p rotometer-core --release --example calibration_sessions [SEEDS]` (default 3);
 //! `… calibration_sessions -- --check NAME [SEED [HZ]]` prints one session's `--check` listing
-//! (its blocks on a time line) and the blocks as performed.
+//! (its blocks on a time line) and the blocks as performed; `… -- --csv NAME SEED HZ OUT.csv`
+//! writes that session as canonical CSV (for `rotometer calibrate OUT.csv --check`).
 
 use rotometer_core::calibration::sim_session::cases::{Expect, cases};
 use rotometer_core::calibration::sim_session::simulate_session;
@@ -41,6 +42,29 @@ fn show(name: &str, seed: u64, rate: f64) {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
+    if args.get(1).map(String::as_str) == Some("--csv") {
+        let (Some(name), Some(out)) = (args.get(2), args.get(5)) else {
+            eprintln!("usage: --csv NAME SEED HZ OUT.csv");
+            std::process::exit(2);
+        };
+        let seed = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
+        let rate = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(100.0);
+        let Some(case) = cases(seed, rate).into_iter().find(|c| &c.name == name) else {
+            eprintln!("no session named {name}");
+            std::process::exit(2);
+        };
+        let sim = simulate_session(&case.config);
+        let file = std::fs::File::create(out).expect("output file");
+        let mut w = rotometer_core::formats::canonical_writer::CanonicalCsvWriter::new(
+            std::io::BufWriter::new(file),
+            &sim.meta,
+            true,
+        )
+        .expect("writer");
+        w.write(&sim.samples).expect("write");
+        w.finish().expect("finish");
+        return;
+    }
     if args.get(1).map(String::as_str) == Some("--check") {
         let name = args.get(2).map(String::as_str).unwrap_or("reported");
         let seed = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);

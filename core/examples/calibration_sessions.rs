@@ -49,7 +49,7 @@ fn main() {
         };
         let seed = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
         let rate = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(100.0);
-        let Some(case) = cases(seed, rate).into_iter().find(|c| &c.name == name) else {
+        let Some(case) = cases(seed, rate).into_iter().find(|c| c.name == name.as_str()) else {
             eprintln!("no session named {name}");
             std::process::exit(2);
         };

@@ -294,7 +294,8 @@ fn read_session(src: &mut BoxedSource, name: &str) -> Result<Vec<Sample>, ReadEr
     Ok(out)
 }
 
-/// `"NAME: calibration session failed N check(s): [code] message; …"`.
+/// `"NAME: calibration session failed N check(s): [code] message; … — repeat step …"` (the
+/// steps to repeat: `rotometer calibrate --check`'s, docs/calibration.md).
 fn failed_session_message(name: &str, report: &QualityReport) -> String {
     let fatal: Vec<String> = report
         .verdict
@@ -303,10 +304,21 @@ fn failed_session_message(name: &str, report: &QualityReport) -> String {
         .filter(|r| r.fatal)
         .map(|r| format!("[{}] {}", reason_code(r), r.message))
         .collect();
+    let repeat: Vec<&str> = report
+        .repeat
+        .iter()
+        .filter(|s| s.required)
+        .map(|s| s.message.as_str())
+        .collect();
     format!(
-        "{name}: calibration session failed {} check(s): {}",
+        "{name}: calibration session failed {} check(s): {}{}",
         fatal.len(),
-        fatal.join("; ")
+        fatal.join("; "),
+        if repeat.is_empty() {
+            String::new()
+        } else {
+            format!(" — {}", repeat.join("; "))
+        }
     )
 }
 

@@ -80,6 +80,13 @@ async fn a_session_becomes_a_profile_version_and_a_broken_one_fails_with_its_rea
     let q = &view.json["quality"];
     assert_eq!(q["verdict"]["passed"], true, "{q}");
     assert!(q["blocks"].as_array().is_some_and(|b| b.len() >= 6 + 6), "{q}");
+    // The blocks on a time line with their verdicts, as the dashboard's device page shows them.
+    let timeline = q["timeline"].as_array().expect("a time line");
+    assert_eq!(timeline.len(), q["blocks"].as_array().unwrap().len());
+    let rotations: Vec<_> = timeline.iter().filter(|e| e["kind"] == "rotation").collect();
+    assert_eq!(rotations.len(), 6, "{q}");
+    assert!(rotations.iter().all(|e| e["verdict"] == "ok"), "{timeline:?}");
+    assert!(q["repeat"].as_array().is_none_or(|r| r.is_empty()), "{q}");
     let p = &view.json["profile"];
     assert_eq!(p["device_id"], "DEV-1");
     assert!(p["created_at"].as_str().is_some_and(|t| t.ends_with('Z')), "{p}");
@@ -152,6 +159,8 @@ async fn a_session_becomes_a_profile_version_and_a_broken_one_fails_with_its_rea
         error.contains("broken.csv") && error.contains("missing_face") && error.contains("-z"),
         "{error}"
     );
+    // … and which protocol step to repeat.
+    assert!(error.contains("repeat step 1, the six faces"), "{error}");
     assert_eq!(job["attempts"], 1, "bad input is not retried");
     assert_eq!(c.get(&cal_path).await.json["items"].as_array().unwrap().len(), 1);
 

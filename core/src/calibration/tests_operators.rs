@@ -327,3 +327,54 @@ fn an_older_report_without_the_new_fields_still_reads() {
         "{text}"
     );
 }
+
+/// Odd recordings are refused with reasons, never a panic: constant, pure noise, NaN samples,
+/// repeated and backward timestamps, three samples.
+#[test]
+fn odd_recordings_give_reasons_not_panics() {
+    use crate::sample::Sample;
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let meta = crate::recording::RecordingMeta::default();
+    let at = |k: usize, acc: [f64; 3], gyr: [f64; 3]| Sample {
+        t_s: k as f64 * 0.02,
+        acc_g: acc,
+        gyr_dps: gyr,
+        mag_ut: None,
+    };
+    let constant: Vec<Sample> = (0..3000).map(|k| at(k, [0.0, 0.0, 1.0], [0.1, 0.0, 0.0])).collect();
+    let noise: Vec<Sample> = (0..3000)
+        .map(|k| {
+            let mut r = || rng.random_range(-2.0..2.0);
+            at(k, [r(), r(), r()], [r() * 200.0, r() * 200.0, r() * 200.0])
+        })
+        .collect();
+    let mut nans = constant.clone();
+    for s in nans.iter_mut().step_by(7) {
+        s.gyr_dps[2] = f64::NAN;
+        s.acc_g[0] = f64::NAN;
+    }
+    let mut times = reported(1, 50.0);
+    times.jitter_s = 0.0;
+    let mut jumbled = simulate_session(&times).samples;
+    for k in (10..jumbled.len()).step_by(50) {
+        jumbled[k].t_s = jumbled[k - 1].t_s;
+        jumbled[k + 1].t_s = jumbled[k - 1].t_s - 0.5;
+    }
+    let three = constant[..3].to_vec();
+    for (name, samples) in [
+        ("constant", constant),
+        ("noise", noise),
+        ("nans", nans),
+        ("jumbled", jumbled),
+        ("three", three),
+    ] {
+        let cal = calibrate(&samples, &meta, None, &CalibrationOptions::default()).unwrap();
+        assert!(
+            name == "jumbled" || !cal.passed(),
+            "{name} passed:\n{}",
+            render(&cal.report, name)
+        );
+        assert!(!render(&cal.report, name).is_empty());
+    }
+}

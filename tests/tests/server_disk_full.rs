@@ -104,11 +104,7 @@ async fn a_full_disk_answers_507_and_the_server_recovers() {
     assert_eq!(h.status, 503, "{}", h.text);
     assert_eq!(h.json["disk_full"], true, "{}", h.text);
     // The health check's own write fails too: it is a real durable write, not a read.
-    assert!(
-        h.json["database"].as_str().unwrap().contains("does not take a write"),
-        "{}",
-        h.text
-    );
+    assert!(h.json["database"].as_str().unwrap().contains("does not take a write"), "{}", h.text);
     assert!(h.json["error"].as_str().unwrap().contains("full"), "{}", h.text);
 
     // Uploads and small writes: 507, never 500.

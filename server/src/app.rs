@@ -227,6 +227,7 @@ pub fn router(state: AppState) -> Router {
         .route("/api/v1/studies/{study}/export/turns.csv", get(exports::turns))
         .route("/api/v1/studies/{study}/export/summary.csv", get(exports::summary))
         .route("/api/v1/studies/{study}/export/days.csv", get(exports::days))
+        .route("/api/v1/studies/{study}/export/turn_list.csv", get(exports::turn_list))
         .route(
             "/api/v1/studies/{study}/export/reliability.csv",
             get(exports::reliability),

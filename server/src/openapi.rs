@@ -31,7 +31,7 @@ use utoipa::openapi::{Ref, RefOr};
         results::get, results::list, results::heading,
         jobs::get, jobs::list,
         summaries::participant, summaries::cohort, summaries::compare,
-        exports::turns, exports::summary, exports::days, exports::reliability,
+        exports::turns, exports::summary, exports::days, exports::reliability, exports::turn_list,
         validations::create_path, validations::list_paths, validations::get_path,
         validations::create, validations::list, validations::get,
     ),

@@ -224,6 +224,18 @@ async fn full_flow_matches_offline_analysis() {
     assert!(turns.content_type.starts_with("text/csv"));
     let n_turns = latest.json["turns"].as_array().unwrap().len() + res2.json["turns"].as_array().unwrap().len();
     assert_eq!(turns.text.lines().count(), n_turns + 1, "{}", turns.text);
+    // Each counter event carries the whole turn it belongs to; the turn list has one row per
+    // whole turn of the results.
+    assert!(turns.text.lines().next().unwrap().ends_with(",turn_start_s,turn_end_s,turn_angle_deg,turn_duration_s,turn_peak_rate_dps,turn_mean_rate_dps,turn_steps,turn_level_deg"));
+    let whole = latest.json["turn_list"].as_array().unwrap().len() + res2.json["turn_list"].as_array().unwrap().len();
+    assert!(whole > 0, "the real walk has whole turns");
+    let with_turn = turns.text.lines().skip(1).filter(|l| !l.ends_with(",,,,,,,")).count();
+    assert!(with_turn > 0 && with_turn <= n_turns, "{}", turns.text);
+    let list = c
+        .get(&format!("/api/v1/studies/{}/export/turn_list.csv", fx.study))
+        .await;
+    assert_eq!(list.status, 200, "{}", list.text);
+    assert_eq!(list.text.lines().count(), whole + 1, "{}", list.text);
     let summary = c.get(&format!("/api/v1/studies/{}/export/summary.csv", fx.study)).await;
     assert_eq!(summary.status, 200);
     assert!(

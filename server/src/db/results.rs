@@ -120,6 +120,25 @@ pub async fn insert(conn: &mut Conn, r: &NewResult<'_>) -> anyhow::Result<String
             .execute(&mut *conn)
             .await?;
     }
+    for (seq, t) in r.report.turn_list.iter().enumerate() {
+        sqlx::query(
+            "INSERT INTO whole_turns (result_id, seq, start_s, end_s, angle_deg, direction, duration_s, \
+             peak_rate_dps, mean_rate_dps, steps, level_deg) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        )
+        .bind(&id)
+        .bind(seq as i64)
+        .bind(t.start_s)
+        .bind(t.end_s)
+        .bind(t.angle_deg)
+        .bind(t.direction.name())
+        .bind(t.duration_s)
+        .bind(t.peak_rate_dps)
+        .bind(t.mean_rate_dps)
+        .bind(t.steps.map(|x| x as i64))
+        .bind(t.level_deg.map(i64::from))
+        .execute(&mut *conn)
+        .await?;
+    }
     let session = session_key(r.recording_id);
     insert_bouts(conn, &id, &BoutTable::from_report(r.report, r.start_utc, &session)).await?;
     Ok(id)
@@ -294,6 +313,47 @@ pub async fn turns_for_study(ex: impl SqliteExecutor<'_>, study_id: &str) -> sql
                WHERE r2.recording_id = r.recording_id \
                ORDER BY j2.created_at DESC, j2.rowid DESC, r2.id DESC LIMIT 1) \
          ORDER BY p.code, r.recording_id, t.seq",
+    )
+    .bind(study_id)
+    .fetch_all(ex)
+    .await
+}
+
+/// A whole turn of an export, with whose it is.
+#[derive(Debug, Clone, sqlx::FromRow)]
+pub struct WholeTurnExportRow {
+    pub participant_code: String,
+    pub cohort_name: Option<String>,
+    pub recording_id: String,
+    pub result_id: String,
+    pub start_s: f64,
+    pub end_s: f64,
+    pub angle_deg: f64,
+    pub direction: String,
+    pub duration_s: f64,
+    pub peak_rate_dps: f64,
+    pub mean_rate_dps: f64,
+    pub steps: Option<i64>,
+    pub level_deg: Option<i64>,
+}
+
+/// Whole turns of the newest result of every recording of a study, ordered for export.
+pub async fn whole_turns_for_study(
+    ex: impl SqliteExecutor<'_>,
+    study_id: &str,
+) -> sqlx::Result<Vec<WholeTurnExportRow>> {
+    sqlx::query_as(
+        "SELECT p.code AS participant_code, c.name AS cohort_name, r.recording_id, r.id AS result_id, \
+         w.start_s, w.end_s, w.angle_deg, w.direction, w.duration_s, w.peak_rate_dps, w.mean_rate_dps, \
+         w.steps, w.level_deg \
+         FROM results r \
+         JOIN participants p ON p.id = r.participant_id \
+         LEFT JOIN cohorts c ON c.id = p.cohort_id \
+         JOIN whole_turns w ON w.result_id = r.id \
+         WHERE r.study_id = ? AND r.id = (SELECT r2.id FROM results r2 JOIN jobs j2 ON j2.id = r2.job_id \
+               WHERE r2.recording_id = r.recording_id \
+               ORDER BY j2.created_at DESC, j2.rowid DESC, r2.id DESC LIMIT 1) \
+         ORDER BY p.code, r.recording_id, w.seq",
     )
     .bind(study_id)
     .fetch_all(ex)

@@ -28,13 +28,20 @@ fn csv_err(e: impl std::fmt::Display) -> ApiError {
 }
 
 /// `participant_code,cohort,recording_id,result_id,level_deg,direction,start_s,end_s,angle_deg`
-/// for the newest result of every recording.
+/// for the newest result of every recording, then the whole turn each counter event belongs
+/// to (`turn_start_s,turn_end_s,turn_angle_deg,turn_duration_s,turn_peak_rate_dps,
+/// turn_mean_rate_dps,turn_steps,turn_level_deg`; empty when the event is part of no listed
+/// turn, e.g. a slow heading change that never made a turn of 45°).
 #[utoipa::path(get, path = "/api/v1/studies/{study}/export/turns.csv", operation_id = "exports_turns", tag = "exports",
     params(("study" = String, Path, description = "study id")),
     responses((status = 200, description = "turn events as CSV", content_type = "text/csv", body = String)))]
 pub async fn turns(State(st): State<AppState>, auth: Auth, Path(study): Path<String>) -> ApiResult<Response> {
     study_for(&st, &auth, &study, Role::Viewer).await?;
     let rows = db::results::turns_for_study(&st.pool, &study).await?;
+    let mut whole: std::collections::HashMap<String, Vec<db::results::WholeTurnExportRow>> = Default::default();
+    for t in db::results::whole_turns_for_study(&st.pool, &study).await? {
+        whole.entry(t.result_id.clone()).or_default().push(t);
+    }
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
         "participant_code",
@@ -46,23 +53,103 @@ pub async fn turns(State(st): State<AppState>, auth: Auth, Path(study): Path<Str
         "start_s",
         "end_s",
         "angle_deg",
+        "turn_start_s",
+        "turn_end_s",
+        "turn_angle_deg",
+        "turn_duration_s",
+        "turn_peak_rate_dps",
+        "turn_mean_rate_dps",
+        "turn_steps",
+        "turn_level_deg",
     ])
     .map_err(csv_err)?;
     for r in rows {
-        w.write_record([
-            text_cell(r.participant_code),
-            text_cell(r.cohort_name.unwrap_or_default()),
-            r.recording_id,
-            r.result_id,
-            r.level_deg.to_string(),
-            r.direction,
-            r.start_s.to_string(),
-            r.end_s.to_string(),
-            r.angle_deg.to_string(),
-        ])
+        // The whole turn of the same direction that holds the event (as the turn list's level).
+        let turn = whole.get(&r.result_id).and_then(|ts| {
+            ts.iter().find(|t| {
+                t.direction == r.direction
+                    && r.end_s >= t.start_s - 1.0
+                    && r.end_s <= t.end_s + 1.0
+                    && r.start_s >= t.start_s - 1.0
+            })
+        });
+        let turn_cells: [String; 8] = match turn {
+            Some(t) => [
+                t.start_s.to_string(),
+                t.end_s.to_string(),
+                t.angle_deg.to_string(),
+                t.duration_s.to_string(),
+                t.peak_rate_dps.to_string(),
+                t.mean_rate_dps.to_string(),
+                t.steps.map(|x| x.to_string()).unwrap_or_default(),
+                t.level_deg.map(|x| x.to_string()).unwrap_or_default(),
+            ],
+            None => Default::default(),
+        };
+        w.write_record(
+            [
+                text_cell(r.participant_code),
+                text_cell(r.cohort_name.unwrap_or_default()),
+                r.recording_id,
+                r.result_id,
+                r.level_deg.to_string(),
+                r.direction,
+                r.start_s.to_string(),
+                r.end_s.to_string(),
+                r.angle_deg.to_string(),
+            ]
+            .into_iter()
+            .chain(turn_cells),
+        )
         .map_err(csv_err)?;
     }
     Ok(csv_response(w.into_inner().map_err(csv_err)?, "turns.csv"))
+}
+
+/// One row per whole turn (`turn_list` of the newest result of every recording):
+/// `participant_code,cohort,recording_id,result_id,start_s,end_s,angle_deg,direction,duration_s,
+/// peak_rate_dps,mean_rate_dps,steps,level_deg`.
+#[utoipa::path(get, path = "/api/v1/studies/{study}/export/turn_list.csv", operation_id = "exports_turn_list", tag = "exports",
+    params(("study" = String, Path, description = "study id")),
+    responses((status = 200, description = "whole turns as CSV", content_type = "text/csv", body = String)))]
+pub async fn turn_list(State(st): State<AppState>, auth: Auth, Path(study): Path<String>) -> ApiResult<Response> {
+    study_for(&st, &auth, &study, Role::Viewer).await?;
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "participant_code",
+        "cohort",
+        "recording_id",
+        "result_id",
+        "start_s",
+        "end_s",
+        "angle_deg",
+        "direction",
+        "duration_s",
+        "peak_rate_dps",
+        "mean_rate_dps",
+        "steps",
+        "level_deg",
+    ])
+    .map_err(csv_err)?;
+    for t in db::results::whole_turns_for_study(&st.pool, &study).await? {
+        w.write_record([
+            text_cell(t.participant_code),
+            text_cell(t.cohort_name.unwrap_or_default()),
+            t.recording_id,
+            t.result_id,
+            t.start_s.to_string(),
+            t.end_s.to_string(),
+            t.angle_deg.to_string(),
+            t.direction,
+            t.duration_s.to_string(),
+            t.peak_rate_dps.to_string(),
+            t.mean_rate_dps.to_string(),
+            t.steps.map(|x| x.to_string()).unwrap_or_default(),
+            t.level_deg.map(|x| x.to_string()).unwrap_or_default(),
+        ])
+        .map_err(csv_err)?;
+    }
+    Ok(csv_response(w.into_inner().map_err(csv_err)?, "turn_list.csv"))
 }
 
 /// A text cell that a spreadsheet will not run as a formula.

@@ -232,6 +232,17 @@ describe('dashboard', () => {
     });
     assert.equal(events.filter((e) => e.label === '◀ left').length, left, 'left events');
     assert.equal(events.filter((e) => e.label === 'right ▶').length, right, 'right events');
+    // The whole turns: one row per turn of the API's turn list, the angle's sign its direction.
+    const whole = await page.locator('#turn-list-table tbody tr').evaluateAll((trs) => trs.map((tr) => {
+      const td = tr.querySelectorAll('td');
+      return { label: td[2].textContent, angle: parseFloat(td[3].textContent) };
+    }));
+    assert.equal(whole.length, doc.turn_list.length, 'one row per whole turn');
+    assert.ok(kind === 'walk' || doc.turn_list.length > 0, `${kind}: a walk with turns has whole turns`);
+    whole.forEach((t, i) => {
+      assert.equal(t.label, doc.turn_list[i].direction === 'left' ? '◀ left' : 'right ▶', `turn ${i} label`);
+      assert.ok(Math.abs(t.angle) >= 45 && (t.label === '◀ left') === (t.angle > 0), `turn ${i}: ${t.label} ${t.angle}`);
+    });
     return doc;
   }
 

@@ -120,6 +120,24 @@ export async function render(el, ctx) {
   }
   drawEvents();
 
+  // Whole turns: one row per turn (not per counter level).
+  const wholeTurns = doc.turn_list || [];
+  const wholeBox = wholeTurns.length
+    ? [
+        h('p', { class: 'muted small' }, `${fmtInt(wholeTurns.length)} turns of at least 45° while walking${wholeTurns.length > MAX_EVENT_ROWS ? ` (first ${MAX_EVENT_ROWS} listed; the export has all)` : ''}: start and end where the turn rate crosses a fifth of its peak, the angle over the whole turn.`),
+        h('div', { class: 'table-wrap' }, table([
+          { label: 'Start', class: 'num', cell: (t) => h('a', { href: '#', onclick: (e) => { e.preventDefault(); chart.zoom(t.start_s - 10, t.end_s + 10); chartBox.scrollIntoView({ block: 'center' }); } }, fmtClock(t.start_s, true)) },
+          { label: 'Duration', class: 'num', cell: (t) => `${fmtNum(t.duration_s, 1)} s` },
+          { label: 'Direction', cell: (t) => h('span', { class: t.direction === 'left' ? 'c-left' : 'c-right' }, t.direction === 'left' ? '◀ left' : 'right ▶') },
+          { label: 'Angle (+ = left)', class: 'num', cell: (t) => h('span', { class: 'turn-angle' }, `${fmtNum(t.angle_deg, 1)}°`) },
+          { label: 'Peak rate', class: 'num', cell: (t) => `${fmtNum(t.peak_rate_dps, 0)} °/s` },
+          { label: 'Mean rate', class: 'num', cell: (t) => `${fmtNum(t.mean_rate_dps, 0)} °/s` },
+          { label: 'Steps', class: 'num', cell: (t) => (t.steps === null || t.steps === undefined ? '—' : fmtInt(t.steps)) },
+          { label: 'Counter level', class: 'num', cell: (t) => (t.level_deg ? `${t.level_deg}°` : '—') },
+        ], wholeTurns.slice(0, MAX_EVENT_ROWS), { id: 'turn-list-table' })),
+      ]
+    : h('p', { class: 'muted small', id: 'turn-list-none' }, 'No whole turn of 45° or more while walking (recordings analysed before turns were listed have none: re-analyse them).');
+
   // Method, parameters, calibration.
   const cal = method.calibration;
   const methodBox = h('dl', { class: 'kv', id: 'method' },
@@ -158,7 +176,8 @@ export async function render(el, ctx) {
     h('h2', {}, 'Heading over time'), legend, tools,
     h('div', { class: 'chart-box' }, chartBox), decimationNote,
     h('h2', {}, 'Method, parameters and calibration'), methodBox, paramsJson, history,
-    h('h2', {}, 'Turn events'), eventsBox);
+    h('h2', {}, 'Turns'), wholeBox,
+    h('h2', {}, 'Turn events (counters)'), eventsBox);
 
   // The chart needs its container in the document to measure its width.
   requestAnimationFrame(() => {

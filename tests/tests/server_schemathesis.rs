@@ -33,11 +33,16 @@ const MAX_EXAMPLES: u32 = 25;
 /// cannot hold here: an upload's body is any bytes by its schema, but only a readable
 /// recording is taken (422 otherwise), and ids in bodies must name existing objects (400).
 /// `object_level_authorization` needs a second identity's resources configured; tokens of
-/// another study are `server_access.rs`'s subject.
+/// another study are `server_access.rs`'s subject. `ensure_resource_availability` takes any 404
+/// after a create for the created object's absence, but a 404 also names an object the *body*
+/// refers to that the token cannot see (a validation's `reference_path_id` of another study:
+/// deliberately the same answer as for one that does not exist, so ids cannot be probed); with
+/// this seed it reported that 404 after creating a study. `use_after_free` (a deleted object
+/// stays gone) is kept.
 const CHECKS: &str = "not_a_server_error,status_code_conformance,content_type_conformance,\
                       response_schema_conformance,response_headers_conformance,negative_data_rejection,\
                       missing_required_header,unsupported_method,allow_header_conformance,\
-                      ignored_auth,use_after_free,ensure_resource_availability";
+                      ignored_auth,use_after_free";
 /// Share of generated path and query ids drawn from the study's real objects.
 const REAL_ID_PROBABILITY: f64 = 0.8;
 

@@ -14,6 +14,17 @@ pub enum Format {
     Cwa,
 }
 
+impl Format {
+    /// The format's name as JSON and the server's `recordings.format` write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::CanonicalCsv => "canonical_csv",
+            Format::MappedCsv => "mapped_csv",
+            Format::Cwa => "cwa",
+        }
+    }
+}
+
 /// Metadata of one recording. Fields a format does not carry stay `None`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct RecordingMeta {
@@ -39,4 +50,16 @@ pub struct RecordingMeta {
     /// Free-form annotations from the file (CWA metadata, CSV header comments).
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub annotations: std::collections::BTreeMap<String, String>,
+}
+
+#[cfg(test)]
+mod format_name_tests {
+    use super::Format;
+
+    #[test]
+    fn names_are_the_serde_names() {
+        for f in [Format::CanonicalCsv, Format::MappedCsv, Format::Cwa] {
+            assert_eq!(serde_json::to_value(f).unwrap(), f.name());
+        }
+    }
 }

@@ -4,14 +4,13 @@
 
 use rotometer_core::calibration::session::TOOL_VERSION;
 use rotometer_core::calibration::{CalibrationOptions, CalibrationProfile, QualityReport, calibrate};
-use rotometer_core::error::{ReadError, Warning};
-use rotometer_core::formats::compressed::CountingReader;
+use rotometer_core::error::ReadError;
 use rotometer_core::formats::{BoxedSource, OpenOptions};
 use rotometer_core::pipeline::{AnalysisConfig, AnalysisError, Observer};
 use rotometer_core::recording::RecordingMeta;
 use rotometer_core::report::AnalysisReport;
 use rotometer_core::sample::Sample;
-use rotometer_core::source::{SampleSource, Skimmed};
+use rotometer_core::source::SampleSource;
 use rotometer_core::source_thread::ThreadedSource;
 use std::path::Path;
 use std::sync::Arc;
@@ -25,47 +24,12 @@ const CHECK_BLOCK_SAMPLES: usize = 65_536;
 /// so at most ≈ 130 MB), so a recording uploaded as a session by mistake is refused instead.
 pub const MAX_SESSION_SAMPLES: u64 = 1_440_000;
 
-/// Opens a recording file of any supported format — canonical CSV, Axivity CWA, either of them
-/// gzip- or zstd-compressed — recognised by content (`rotometer_core::formats`, the same code as
-/// every offline subcommand). `name` is the file name the user gave: errors, warnings and the
-/// report's `input.source` name it, never the store's path.
-///
-/// `formats::open_path` is not used because it labels everything with the path; this is its
-/// body with the user's name, and progress over the stored (possibly compressed) bytes.
+/// Opens a stored recording of any supported format — canonical CSV, Axivity CWA, either of
+/// them gzip- or zstd-compressed — recognised by content, with the same code as every offline
+/// subcommand. `name` is the file name the user gave: errors, warnings and the report's
+/// `input.source` name it, never the store's path. Progress is over the stored bytes.
 pub fn open_source(path: &Path, name: &str) -> Result<BoxedSource, ReadError> {
-    let file = std::fs::File::open(path).map_err(|e| rotometer_core::formats::io_error(name, e))?;
-    let total = file.metadata().map(|m| m.len()).unwrap_or(0);
-    let (counted, consumed) = CountingReader::new(std::io::BufReader::with_capacity(1 << 16, file));
-    let inner = rotometer_core::formats::open_reader_with(counted, name, None, &OpenOptions::default())?;
-    Ok(Box::new(ByteProgress { inner, consumed, total }))
-}
-
-/// A source that reports progress as the share of the stored file's bytes read.
-struct ByteProgress {
-    inner: BoxedSource,
-    consumed: Arc<AtomicU64>,
-    total: u64,
-}
-
-impl SampleSource for ByteProgress {
-    fn meta(&self) -> &RecordingMeta {
-        self.inner.meta()
-    }
-    fn read_block(&mut self, out: &mut Vec<Sample>, max: usize) -> Result<usize, ReadError> {
-        self.inner.read_block(out, max)
-    }
-    fn skim_block(&mut self, scratch: &mut Vec<Sample>, max: usize) -> Result<Skimmed, ReadError> {
-        self.inner.skim_block(scratch, max)
-    }
-    fn warnings(&self) -> &[Warning] {
-        self.inner.warnings()
-    }
-    fn progress(&self) -> Option<f64> {
-        if self.total == 0 {
-            return self.inner.progress();
-        }
-        Some((self.consumed.load(Ordering::Relaxed) as f64 / self.total as f64).min(1.0))
-    }
+    rotometer_core::formats::open_path_named(path, name, None, &OpenOptions::default())
 }
 
 /// What an upload check learned about a recording.
@@ -151,10 +115,7 @@ fn inspect_source(mut src: BoxedSource, name: &str, max_samples: Option<u64>) ->
 
 /// The stable name of a format (`canonical_csv`, `mapped_csv`, `cwa`).
 pub fn format_name(f: rotometer_core::recording::Format) -> String {
-    serde_json::to_value(f)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default()
+    f.name().to_string()
 }
 
 /// The format stored on a recording: [`format_name`], plus `+gzip` / `+zstd` when the upload

@@ -214,6 +214,102 @@ pub fn is_disk_full(e: &std::io::Error) -> bool {
     )
 }
 
+/// One problem (an unrecognised format, a decompression failure, a truncated stream, a profile
+/// value) as the one issue, so that `issues` is never empty for refused input.
+fn single_issue(detail: String, file: String, field: Option<String>, reason: String) -> ApiError {
+    ApiError::Unprocessable {
+        detail,
+        issues: vec![rotometer_core::Issue {
+            at: rotometer_core::error::Location {
+                file,
+                field,
+                ..Default::default()
+            },
+            reason,
+        }],
+    }
+}
+
+/// The one bridge from core's input errors to HTTP: a recording, session, profile or reference
+/// path that core refuses is 422 with every issue core names (file, line, field, reason).
+impl From<rotometer_core::error::ReadError> for ApiError {
+    fn from(e: rotometer_core::error::ReadError) -> Self {
+        use rotometer_core::error::ReadError;
+        match e {
+            ReadError::Invalid { issues, .. } => {
+                let detail = ReadError::Invalid {
+                    file: String::new(),
+                    total: issues.len(),
+                    issues: issues.clone(),
+                }
+                .to_string();
+                ApiError::Unprocessable {
+                    detail: detail.trim_start_matches(": ").to_string(),
+                    issues,
+                }
+            }
+            ReadError::Unsupported { file, reason } => single_issue(format!("{file}: {reason}"), file, None, reason),
+            ReadError::Io { file, error } => single_issue(format!("{file}: {error}"), file, None, error.to_string()),
+        }
+    }
+}
+
+impl From<rotometer_core::validation::PathError> for ApiError {
+    fn from(e: rotometer_core::validation::PathError) -> Self {
+        use rotometer_core::validation::PathError;
+        let detail = e.to_string();
+        let issue = match e {
+            PathError::Json {
+                file,
+                field,
+                line,
+                reason,
+            } => rotometer_core::Issue {
+                at: rotometer_core::error::Location {
+                    file,
+                    line,
+                    field,
+                    ..Default::default()
+                },
+                reason,
+            },
+            PathError::Invalid { file, field, reason } => rotometer_core::Issue {
+                at: rotometer_core::error::Location {
+                    file,
+                    field: Some(field),
+                    ..Default::default()
+                },
+                reason,
+            },
+        };
+        ApiError::Unprocessable {
+            detail,
+            issues: vec![issue],
+        }
+    }
+}
+
+impl From<rotometer_core::calibration::ProfileError> for ApiError {
+    fn from(e: rotometer_core::calibration::ProfileError) -> Self {
+        use rotometer_core::calibration::ProfileError;
+        let field = match &e {
+            ProfileError::Implausible { field, .. } => Some(field.clone()),
+            ProfileError::Schema(_) => Some("schema_version".to_string()),
+            ProfileError::Singular(what) => Some(format!("{what}.k")),
+            ProfileError::Json(_) => None,
+        };
+        let detail = e.to_string();
+        single_issue(detail.clone(), "profile".into(), field, detail)
+    }
+}
+
+impl From<rotometer_core::calibration::CalibrationError> for ApiError {
+    fn from(e: rotometer_core::calibration::CalibrationError) -> Self {
+        let detail = e.to_string();
+        single_issue(detail.clone(), "session".into(), None, detail)
+    }
+}
+
 impl From<sqlx::Error> for ApiError {
     fn from(e: sqlx::Error) -> Self {
         ApiError::Internal(anyhow::Error::new(e))

@@ -134,11 +134,22 @@ pub fn open_path(path: &Path, mapping: Option<&Mapping>) -> Result<BoxedSource, 
 
 /// [`open_path`] with options. Progress is reported over the file's bytes.
 pub fn open_path_with(path: &Path, mapping: Option<&Mapping>, options: &OpenOptions) -> Result<BoxedSource, ReadError> {
-    let name = path.display().to_string();
-    let file = std::fs::File::open(path).map_err(|e| io_error(&name, e))?;
+    open_path_named(path, &path.display().to_string(), mapping, options)
+}
+
+/// [`open_path_with`] for a file whose name is not its path: errors, warnings and the report's
+/// `input.source` say `name` (the server opens a stored upload by its store path and names it
+/// by the file name the user gave).
+pub fn open_path_named(
+    path: &Path,
+    name: &str,
+    mapping: Option<&Mapping>,
+    options: &OpenOptions,
+) -> Result<BoxedSource, ReadError> {
+    let file = std::fs::File::open(path).map_err(|e| io_error(name, e))?;
     let total = file.metadata().map(|m| m.len()).unwrap_or(0);
     let (counted, consumed) = compressed::CountingReader::new(file);
-    let inner = open_reader_with(counted, &name, mapping, options)?;
+    let inner = open_reader_with(counted, name, mapping, options)?;
     let meta = inner.meta().clone();
     Ok(Box::new(Wrapped {
         inner,

@@ -5,6 +5,8 @@
 //! starting gyroscope offset and the initial orientation) are buffered; everything after streams
 //! through, and the heading kept for the report is decimated.
 
+pub mod choices;
+pub use choices::AnalysisChoices;
 mod lag;
 pub mod prefix;
 pub mod rest;

@@ -5,7 +5,7 @@ use anyhow::Context;
 use rotometer_core::calibration::CalibrationProfile;
 use rotometer_core::mounting::MountingSpec;
 use rotometer_core::orientation::Method;
-use rotometer_core::pipeline::{AnalysisConfig, GyroBiasMode, NoObserver, Observer, analyze};
+use rotometer_core::pipeline::{AnalysisChoices, AnalysisConfig, GyroBiasMode, NoObserver, Observer, analyze};
 use rotometer_core::report::AnalysisReport;
 use std::io::Write;
 use std::path::PathBuf;
@@ -36,7 +36,7 @@ pub struct Args {
     /// `auto`: estimate the gyroscope zero-rate offset from motionless periods (running mean);
     /// `track`: re-estimate it at each rest period and interpolate between them (120 s
     /// look-ahead); `off`: do not. Default auto (off for --method raw).
-    #[arg(long, value_parser = parse_bias)]
+    #[arg(long)]
     pub gyro_bias: Option<GyroBiasMode>,
     /// Print one JSON document instead of the table.
     #[arg(long)]
@@ -69,15 +69,6 @@ pub fn read_ambulation_params(path: &std::path::Path) -> anyhow::Result<rotomete
         .with_context(|| format!("{}: not a usable set of ambulation parameters", path.display()))
 }
 
-fn parse_bias(s: &str) -> Result<GyroBiasMode, String> {
-    match s {
-        "auto" => Ok(GyroBiasMode::Auto),
-        "off" => Ok(GyroBiasMode::Off),
-        "track" => Ok(GyroBiasMode::Track),
-        _ => Err(format!("'{s}': expected auto, off or track")),
-    }
-}
-
 impl Args {
     /// The analysis configuration these arguments describe.
     pub fn config(&self) -> anyhow::Result<AnalysisConfig> {
@@ -92,18 +83,18 @@ impl Args {
             Some(p) => read_ambulation_params(p)?,
             None => Default::default(),
         };
-        Ok(AnalysisConfig {
+        Ok(AnalysisChoices {
             method: self.method,
             beta: self.beta,
             calibration,
-            mounting: self.mounting.clone(),
+            mounting: Some(self.mounting.clone()),
             gyro_bias: self.gyro_bias,
-            heading_rate_hz: self.heading_rate_hz,
-            max_gap_s: self.max_gap_s,
-            ambulation: self.ambulation,
-            ambulation_params,
-            ..AnalysisConfig::default()
-        })
+            heading_rate_hz: Some(self.heading_rate_hz),
+            max_gap_s: Some(self.max_gap_s),
+            ambulation: Some(self.ambulation),
+            ambulation_params: Some(ambulation_params),
+        }
+        .config()?)
     }
 }
 

@@ -94,14 +94,8 @@ pub async fn create(
                 ))
             })?;
         let text = std::str::from_utf8(&bytes).map_err(|_| ApiError::bad_request("the profile is not UTF-8"))?;
-        let profile = CalibrationProfile::from_json(text).map_err(|e| ApiError::Unprocessable {
-            detail: e.to_string(),
-            issues: Vec::new(),
-        })?;
-        profile.applier().map_err(|e| ApiError::Unprocessable {
-            detail: e.to_string(),
-            issues: Vec::new(),
-        })?;
+        let profile = CalibrationProfile::from_json(text)?;
+        profile.applier()?;
         if let Some(id) = profile.device_id.as_deref()
             && id != dev.serial
         {
@@ -176,7 +170,7 @@ pub async fn create(
     })
     .await
     .map_err(ApiError::Internal)?
-    .map_err(super::recordings::read_error)?;
+    .map_err(ApiError::from)?;
     if let Some(id) = inspection.device_serial.as_deref()
         && id != dev.serial
     {

@@ -13,8 +13,7 @@ use axum::extract::{Multipart, State};
 use axum::http::{HeaderMap, StatusCode};
 use rotometer_core::error::ReadError;
 use rotometer_core::mounting::MountingSpec;
-use rotometer_core::orientation::Method;
-use rotometer_core::pipeline::{AnalysisConfig, GyroBiasMode};
+use rotometer_core::pipeline::{AnalysisChoices, AnalysisConfig};
 use serde::{Deserialize, Serialize};
 
 /// Analysis options of an upload (query) or a re-analysis (JSON body).
@@ -88,40 +87,42 @@ fn ambulation_params_object_or_text<'de, D: serde::Deserializer<'de>>(
 /// `--gyro-bias`, `--ambulation`, `--ambulation-params`), so a result equals
 /// `rotometer analyze --json` with those flags.
 pub fn build_config(opts: &AnalysisOptions, device_mounting: Option<&str>) -> ApiResult<AnalysisConfig> {
-    let mut c = AnalysisConfig::default();
-    if let Some(m) = opts.method.as_deref() {
-        c.method = Some(
-            m.parse::<Method>()
-                .map_err(|e| ApiError::bad_request(format!("method: {e}")))?,
-        );
+    fn bad(field: &'static str) -> impl Fn(String) -> ApiError {
+        move |e| ApiError::bad_request(format!("{field}: {e}"))
     }
-    c.beta = opts.beta;
     let mounting = opts.mounting.as_deref().or(device_mounting).unwrap_or("auto");
-    c.mounting = mounting
-        .parse::<MountingSpec>()
-        .map_err(|e| ApiError::bad_request(e.to_string()))?;
-    c.gyro_bias = match opts.gyro_bias.as_deref() {
-        None => None,
-        Some("auto") => Some(GyroBiasMode::Auto),
-        Some("off") => Some(GyroBiasMode::Off),
-        Some("track") => Some(GyroBiasMode::Track),
-        Some(o) => {
-            return Err(ApiError::bad_request(format!(
-                "gyro_bias must be 'auto', 'track' or 'off', got '{o}'"
-            )));
-        }
-    };
-    if let Some(a) = opts.ambulation.as_deref() {
-        c.ambulation = a.parse().map_err(ApiError::bad_request)?;
+    AnalysisChoices {
+        method: opts
+            .method
+            .as_deref()
+            .map(str::parse)
+            .transpose()
+            .map_err(bad("method"))?,
+        beta: opts.beta,
+        calibration: None,
+        mounting: Some(
+            mounting
+                .parse::<MountingSpec>()
+                .map_err(|e| ApiError::bad_request(e.to_string()))?,
+        ),
+        gyro_bias: opts
+            .gyro_bias
+            .as_deref()
+            .map(str::parse)
+            .transpose()
+            .map_err(bad("gyro_bias"))?,
+        ambulation: opts
+            .ambulation
+            .as_deref()
+            .map(str::parse)
+            .transpose()
+            .map_err(ApiError::bad_request)?,
+        ambulation_params: opts.ambulation_params.clone(),
+        heading_rate_hz: None,
+        max_gap_s: None,
     }
-    if let Some(p) = &opts.ambulation_params {
-        p.validate()
-            .map_err(|e| ApiError::bad_request(format!("ambulation_params: {e}")))?;
-        c.ambulation_params = p.clone();
-    }
-    // β and the other parameters are judged by the pipeline's own check, as for the CLI.
-    c.validate().map_err(|e| ApiError::bad_request(e.to_string()))?;
-    Ok(c)
+    .config()
+    .map_err(|e| ApiError::bad_request(e.to_string()))
 }
 
 /// Answer of an upload: the recording and its analysis job.
@@ -132,39 +133,6 @@ pub struct UploadResponse {
     pub job: Option<Job>,
     /// True when these bytes were already uploaded to this study (status 200).
     pub duplicate: bool,
-}
-
-/// Maps a reader's rejection to 422 with every issue listed.
-pub fn read_error(e: ReadError) -> ApiError {
-    // One problem (an unrecognised format, a decompression failure, a truncated stream) is
-    // listed as the one issue, so `issues` is never empty for a refused file.
-    let single = |detail: String, file: String, reason: String| ApiError::Unprocessable {
-        detail,
-        issues: vec![rotometer_core::error::Issue {
-            at: rotometer_core::error::Location {
-                file,
-                ..Default::default()
-            },
-            reason,
-        }],
-    };
-    match e {
-        ReadError::Invalid { issues, .. } => {
-            let issues_copy = issues.clone();
-            let detail = ReadError::Invalid {
-                file: String::new(),
-                total: issues.len(),
-                issues,
-            };
-            let text = detail.to_string();
-            ApiError::Unprocessable {
-                detail: text.trim_start_matches(": ").to_string(),
-                issues: issues_copy,
-            }
-        }
-        ReadError::Unsupported { file, reason } => single(format!("{file}: {reason}"), file, reason),
-        ReadError::Io { file, error } => single(format!("{file}: {error}"), file, error.to_string()),
-    }
 }
 
 /// Registers staged bytes as a recording of participant `p`, with its analysis job.
@@ -394,7 +362,7 @@ async fn join_check(check: EarlyCheck) -> ApiResult<analysis::Inspection> {
     check
         .await
         .map_err(|e| ApiError::Internal(anyhow::anyhow!("upload check panicked: {e}")))?
-        .map_err(read_error)
+        .map_err(ApiError::from)
 }
 
 /// Uploads a recording as `multipart/form-data` (field `file`; the dashboard's form). Options

@@ -14,11 +14,10 @@ use axum::body::Body;
 use axum::extract::State;
 use axum::http::StatusCode;
 use rotometer_core::counter::CounterParams;
-use rotometer_core::error::{Issue, Location};
 use rotometer_core::orientation::Method;
 use rotometer_core::validation::align::AlignFeature;
 use rotometer_core::validation::path::DEFAULT_PROFILE_RATE_HZ;
-use rotometer_core::validation::{PathElement, PathError, ReferencePath, ReferenceSummary};
+use rotometer_core::validation::{PathElement, ReferencePath, ReferenceSummary};
 use serde::{Deserialize, Serialize};
 
 /// Most recordings one validation may name (the paper had 8 subjects; a few dozen recordings
@@ -75,38 +74,6 @@ fn path_view(row: ReferencePathRow, with_path: bool) -> ApiResult<ReferencePathV
     })
 }
 
-/// A reference path that `ReferencePath::from_json` refuses → 422 with the field it names.
-fn path_problem(e: PathError) -> ApiError {
-    let issue = match &e {
-        PathError::Json {
-            file,
-            field,
-            line,
-            reason,
-        } => Issue {
-            at: Location {
-                file: file.clone(),
-                line: *line,
-                field: field.clone(),
-                ..Location::default()
-            },
-            reason: reason.clone(),
-        },
-        PathError::Invalid { file, field, reason } => Issue {
-            at: Location {
-                file: file.clone(),
-                field: Some(field.clone()),
-                ..Location::default()
-            },
-            reason: reason.clone(),
-        },
-    };
-    ApiError::Unprocessable {
-        detail: e.to_string(),
-        issues: vec![issue],
-    }
-}
-
 /// Stores a reference path (study uploader). The body is the reference path JSON of
 /// docs/validation.md; a path the format refuses is 422 with the JSON path of the offending
 /// value (e.g. `elements[3].duration_s`).
@@ -130,7 +97,7 @@ pub async fn create_path(
             ))
         })?;
     let text = std::str::from_utf8(&bytes).map_err(|_| ApiError::bad_request("the reference path is not UTF-8"))?;
-    let path = ReferencePath::from_json(text, UPLOAD_LABEL).map_err(path_problem)?;
+    let path = ReferencePath::from_json(text, UPLOAD_LABEL)?;
     let mut tx = db::begin_write(&st.pool).await?;
     let row = db::reference_paths::insert(&mut *tx, &study, &path.name, text, Some(&auth.token_id)).await?;
     db::audit::append(
@@ -406,9 +373,9 @@ pub async fn get(State(st): State<AppState>, auth: Auth, Path(id): Path<String>)
 mod tests {
     use super::*;
 
-    fn refusal(text: &str) -> (String, Issue) {
+    fn refusal(text: &str) -> (String, rotometer_core::Issue) {
         let e = ReferencePath::from_json(text, UPLOAD_LABEL).unwrap_err();
-        match path_problem(e) {
+        match ApiError::from(e) {
             ApiError::Unprocessable { detail, mut issues } => {
                 assert_eq!(issues.len(), 1, "{detail}");
                 (detail, issues.remove(0))

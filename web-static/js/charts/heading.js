@@ -39,6 +39,15 @@ export function headingChart(container, { heading, turns, segments, levels, onRa
 
   const width = () => Math.max(320, container.clientWidth - 4);
 
+  // A text alternative for screen readers: what the chart shows, in numbers.
+  const lefts = turns.filter((t) => t.direction === 'left').length;
+  const walkingS = segments.reduce((acc, g) => acc + Math.max(0, g.end_s - g.start_s), 0);
+  container.setAttribute('role', 'img');
+  container.setAttribute('aria-label',
+    `Heading over ${Math.round(tEnd - t0)} s (positive = left, counter-clockwise): ${turns.length} turn events, ` +
+    `${lefts} left and ${turns.length - lefts} right, and ${segments.length} walking segment${segments.length === 1 ? '' : 's'} ` +
+    `of ${Math.round(walkingS)} s in all. The turn events are listed in the table below.`);
+
   /** Heading at time t (nearest stored sample), for markers on the trace. */
   const headingAt = (t) => {
     const i = Math.round((t - t0) * rate);

@@ -7,7 +7,7 @@ import { ApiError, get, listAll, me, post, seg, uploadFile, waitForJob } from '.
 import { badge, h, mount, notice, table } from '../dom.js';
 import { fmtBytes, fmtInstant, fmtInt, fmtNum } from '../format.js';
 import { link } from '../router.js';
-import { jobStateBadge, progressBar } from './overview.js';
+import { jobStateBadge, progressBar } from '../widgets.js';
 import { can } from '../roles.js';
 import { barSegments, blockWhat, kindName, repeatSteps, timelineRows } from '../calibration.js';
 

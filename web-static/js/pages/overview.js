@@ -9,6 +9,7 @@ import { deviceWarnings, groupByKind, recordingWarnings, SHORT_WALKING_S } from 
 import { link } from '../router.js';
 import { attemptsText, isRetrying } from '../jobs.js';
 import { can } from '../roles.js';
+import { jobStateBadge, progressBar } from '../widgets.js';
 
 /** How often the jobs panel refreshes while jobs are queued or running, ms. */
 const JOB_POLL_MS = 2000;
@@ -19,11 +20,6 @@ const JOB_POLL_MS = 2000;
  * includes the heading series (~8 MB for a 24-hour recording); "Check all" lifts it.
  */
 const WARNING_SCAN_DEFAULT = 50;
-
-export function jobStateBadge(state) {
-  const kind = { queued: 'neutral', running: 'run', succeeded: 'ok', failed: 'err', dead: 'err' }[state] || 'neutral';
-  return badge(state, kind);
-}
 
 export async function render(el, ctx) {
   const studyId = ctx.params.study;
@@ -218,13 +214,6 @@ export async function render(el, ctx) {
 
 function card(value, label, sub) {
   return h('div', { class: 'card', dataset: { card: label } }, h('div', { class: 'num' }, String(value)), h('div', { class: 'lbl' }, label), sub ? h('div', { class: 'lbl' }, sub) : null);
-}
-
-/** A labelled progress bar for a fraction 0..1. */
-export function progressBar(fraction, kind = '') {
-  const pct = Math.round(Math.max(0, Math.min(1, fraction || 0)) * 100);
-  return h('div', { class: ['progress', kind], role: 'progressbar', 'aria-valuemin': 0, 'aria-valuemax': 100, 'aria-valuenow': pct, title: `${pct} %` },
-    h('span', { style: { width: `${pct}%` } }));
 }
 
 /**

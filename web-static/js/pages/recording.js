@@ -7,7 +7,7 @@ import { recordingName } from '../data.js';
 import { fmtBytes, fmtClock, fmtDuration, fmtInstant, fmtInt, fmtLI, fmtNum, liLean } from '../format.js';
 import { link } from '../router.js';
 import { headingChart } from '../charts/heading.js';
-import { jobStateBadge } from './overview.js';
+import { jobStateBadge } from '../widgets.js';
 
 const LEVELS = [90, 180, 270, 360];
 /** Turn events listed in the table at most (the chart shows all). */

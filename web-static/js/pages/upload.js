@@ -9,7 +9,7 @@ import { badge, h, mount, notice } from '../dom.js';
 import { loadStudy } from '../data.js';
 import { fmtBytes, fmtLI } from '../format.js';
 import { link } from '../router.js';
-import { jobStateBadge, progressBar } from './overview.js';
+import { jobStateBadge, progressBar } from '../widgets.js';
 import { isRetrying, retryText } from '../jobs.js';
 import { can, roleIn } from '../roles.js';
 

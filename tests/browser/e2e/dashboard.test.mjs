@@ -218,6 +218,8 @@ describe('dashboard', () => {
     // One event row per turn, in the API's order; the direction label, its colour class and the
     // sign of the angle (+ = left) agree with the API's direction and with the truth's totals.
     assert.equal(doc.turns.length, left + right);
+    // The chart's text alternative says the same.
+    assert.match(await page.locator('#heading-chart').getAttribute('aria-label'), new RegExp(`${left + right} turn events, ${left} left and ${right} right`));
     assert.match(await page.locator('#events').innerText(), new RegExp(`${left + right} turn events`));
     const events = await page.locator('#events-table tbody tr').evaluateAll((trs) => trs.map((tr) => {
       const td = tr.querySelectorAll('td');

@@ -421,7 +421,7 @@ mod tests {
     }
 
     /// One stray value of 9 in rad/s data declared as °/s hid the wrong unit when the check
-    /// looked at the largest |gyro| only (found in review).
+    /// looked at the largest |gyro| only.
     #[test]
     fn one_stray_value_does_not_hide_rad_per_s() {
         let mut c = walk(1.0, std::f64::consts::PI / 180.0);

@@ -1,7 +1,7 @@
 //! Counter levels other than the paper's four reach the report's counts (and so the laterality
 //! statistics), and levels that were not configured are not reported.
 //!
-//! Found in review: `count_levels` built the counts from the fixed 90/180/270/360 list, so the
+//! `count_levels` built the counts from the fixed 90/180/270/360 list, so the
 //! turns of a configured 45° level were in `turns` but not in `counts`, and a 90°-only analysis
 //! was shown zeros for three levels it never counted.
 

@@ -195,7 +195,7 @@ fn header_only_csv_is_an_error() {
     assert!(e.contains("no data rows"), "{e}");
 }
 
-/// A huge field is quoted by its first 40 characters (review: a 300 MB field without a line
+/// A huge field is quoted by its first 40 characters (a 300 MB field without a line
 /// end made a 300 MB error message), in the time column and in a sensor column.
 #[test]
 fn huge_bad_fields_are_quoted_short() {

@@ -108,7 +108,7 @@ fn flipped_byte_skips_the_sector_and_keeps_the_gap() {
 
 /// A `sampleRate` byte damaged to 0 made the sector an "old-format" one, which has no checksum:
 /// it was decoded with its `timestampOffset` as a frequency (65 500 Hz), its 40 samples
-/// squeezed into 0.6 ms and the next sector stretched (found in review). It is a damaged sector
+/// squeezed into 0.6 ms and the next sector stretched. It is a damaged sector
 /// like any other: skipped, a gap, the rest intact — whether its frequency field is then
 /// impossible (above 3200 Hz) or plausible (100 Hz, caught as old format among new).
 #[test]

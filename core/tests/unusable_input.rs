@@ -169,7 +169,7 @@ fn parameters_no_analysis_can_use_are_refused() {
     assert!(run(walking(1_000, 100.0, |i| i as f64 / 100.0), &fine).is_ok());
 }
 
-/// A given mounting under which gravity does not point up is warned about (review: the
+/// A given mounting under which gravity does not point up is warned about (the
 /// shared sample with `--mounting x,y,z` gave 0 walking and 0 turns without a word); the
 /// right one, and automatic detection, are not.
 #[test]

@@ -4,7 +4,7 @@
 //! identical heading series, are one file. Between an upload committing its bytes to the store
 //! and the commit of the row that refers to them, the database does not show the reference yet;
 //! a delete that counted references in that moment removed a file that was about to be
-//! registered (found in review: an upload to study B racing the deletion of study A's
+//! registered (an upload to study B racing the deletion of study A's
 //! recording of the same bytes answered 201, and B's recording had no file).
 //!
 //! One async mutex serialises the two. Whoever adds a reference holds it ([`ObjectRefs::adding`])

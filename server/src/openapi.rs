@@ -260,8 +260,8 @@ mod tests {
 
     const METHODS: [&str; 8] = ["get", "put", "post", "delete", "options", "head", "patch", "trace"];
 
-    /// Holds the served document to what OpenAPI 3.1 requires and validators check (found in
-    /// review: 208 errors from openapi-spec-validator): path templates and `in: path`
+    /// Holds the served document to what OpenAPI 3.1 requires and validators check (openapi-spec-validator
+    /// finds them): path templates and `in: path`
     /// parameters match one to one, query parameters are `in: query`, every response has a
     /// description, operation ids are unique.
     #[test]

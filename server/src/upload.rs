@@ -95,7 +95,7 @@ pub const TEE_CHUNKS: usize = 32;
 /// The SHA-256 of an upload so far and the bytes it covers, shared by the reader that computes
 /// it and the staging that needs it at the end.
 ///
-/// Why the reader hashes (session 10): with a hashing thread of its own, each chunk of a
+/// Why the reader hashes: with a hashing thread of its own, each chunk of a
 /// 24-hour upload was read by three threads — the hasher, the full-file check and the writer.
 /// With the check's thread hashing each chunk as it takes it (in its cache for the check),
 /// three alternating runs of `scripts/bench-upload-ab.py` (6, 6 and 4 rounds, different bytes

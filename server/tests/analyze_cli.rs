@@ -30,7 +30,7 @@ fn simulated_walk(tag: &str) -> PathBuf {
 
 /// A mounting whose first axis is negative, passed as a separate value (`--mounting -z,y,x`, as
 /// the README and `--help` write it): clap took `-z,y,x` for an unknown flag until the argument
-/// allowed values starting with `-` (found in review). Both spellings give the same analysis.
+/// allowed values starting with `-`. Both spellings give the same analysis.
 #[test]
 fn a_negative_first_mounting_axis_is_a_value_not_a_flag() {
     let walk = simulated_walk("mounting");
@@ -58,7 +58,7 @@ fn a_negative_first_mounting_axis_is_a_value_not_a_flag() {
 }
 
 /// The readable table lists the levels in numeric order (90° first), not in the text order of
-/// their keys (found in review: 180, 270, 360, 90).
+/// their keys (180, 270, 360, 90).
 #[test]
 fn the_table_lists_levels_in_numeric_order() {
     let walk = simulated_walk("table");
@@ -73,7 +73,7 @@ fn the_table_lists_levels_in_numeric_order() {
 }
 
 /// An output path that is one of the inputs is refused and the input stays as it was
-/// (review: `--heading-out rec.csv` replaced the recording with its heading, `convert --force`
+/// (`--heading-out rec.csv` replaced the recording with its heading, `convert --force`
 /// the raw file with CSV); parameters no analysis can use are refused by name.
 #[test]
 fn outputs_never_overwrite_inputs_and_bad_parameters_are_named() {

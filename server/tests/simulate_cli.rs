@@ -154,7 +154,7 @@ fn a_bad_scenario_names_the_field_and_writes_nothing() {
 
 /// `--calibration-session-out` writes a session that `rotometer calibrate` turns into a
 /// passing profile for the named device — the recording's own device: the profile recovers the
-/// true errors of the truth JSON (found in review: the session simulated the default cube
+/// true errors of the truth JSON (the session simulated the default cube
 /// device, gyroscope bias (2.38, −0.99, −0.09) °/s and hard iron (−18, 32, −7) µT, not the
 /// walk's (2.28, −0.64, −0.13) and (12.5, −24, 8.3)), and the recording analysed with it has
 /// no `magnetometer_unreliable` warning.

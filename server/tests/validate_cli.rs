@@ -3,7 +3,7 @@
 use std::process::Command;
 
 /// docs/validation.md §1: every error names the file, the JSON path of the value and the
-/// reason — a misspelt field too (found in review: serde's "unknown field … at line 13
+/// reason — a misspelt field too (serde's "unknown field … at line 13
 /// column 4" named no path).
 #[test]
 fn a_misspelt_reference_path_field_is_named_by_its_json_path() {

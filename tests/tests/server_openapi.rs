@@ -1,4 +1,4 @@
-//! The served OpenAPI document against real responses (found in review: the summaries, the
+//! The served OpenAPI document against real responses (the summaries, the
 //! result and the heading were declared as bare objects, `/healthz` had no body schema). The
 //! real server answers for a real and a synthetic recording; every key of each answer — at the
 //! top level and below — must be declared in that operation's 200 schema in

@@ -314,7 +314,7 @@ pub struct DetectionParams {
     /// from zero: it keeps out a slow, smooth rotation about the vertical (which the
     /// accelerometer cannot see), and a gyroscope whose offset is itself several °/s — within
     /// common MEMS specifications of ±5–10 °/s; the paper's worst was 2.4 °/s — still finds
-    /// its static faces (found in review: an offset of 3.5 °/s per axis, norm 6.1, found none).
+    /// its static faces (an offset of 3.5 °/s per axis, norm 6.1, found none).
     /// Default 6 °/s.
     pub static_gyro_max_dps: f64,
     /// Largest deviation of a window's mean rate from its static block's median rate, °/s.

@@ -330,7 +330,7 @@ mod tests {
         }
     }
 
-    /// Values no sensor's calibration has are refused with the field (found in review: each
+    /// Values no sensor's calibration has are refused with the field (each
     /// of these was applied without a word — −I swapped every left turn for a right one).
     #[test]
     fn implausible_profiles_are_refused_with_the_field() {

@@ -51,7 +51,7 @@ fn good_sessions_recover_the_true_parameters() {
 
 /// A gyroscope whose zero-rate offset is several °/s per axis (within common MEMS specs) still
 /// finds its static faces and is calibrated: the rest test counts the mean rate from the
-/// session's offset (found in review: [3.5, −3.5, 3.5] °/s, norm 6.1, found no static block).
+/// session's offset ([3.5, −3.5, 3.5] °/s, norm 6.1, found no static block).
 #[test]
 fn a_large_gyroscope_offset_still_finds_the_faces() {
     for b in [[3.5, -3.5, 3.5], [8.0, -6.0, 5.0]] {
@@ -433,8 +433,8 @@ fn analysis_warns_about_a_forced_profile_from_a_failed_session() {
 /// `rotometer simulate --calibration-session-out` (docs/simulator.md): the session of a
 /// scenario's device ([`crate::sim::Scenario::calibration_session`]) has that device's errors,
 /// so `calibrate` recovers the scenario's true errors within the tolerances above, and the
-/// recording analysed with the profile has a magnetometer that reads the Earth's field (found
-/// in review: the session simulated the default cube device, gyroscope bias (2.38, −0.99,
+/// recording analysed with the profile has a magnetometer that reads the Earth's field (the
+/// session once simulated the default cube device, gyroscope bias (2.38, −0.99,
 /// −0.09) °/s and hard iron (−18, 32, −7) µT, against the walk's (2.28, −0.64, −0.13) and
 /// (12.5, −24, 8.3), and the analysis warned `magnetometer_unreliable`).
 #[test]

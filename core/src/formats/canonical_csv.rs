@@ -619,7 +619,7 @@ mod tests {
         }
     }
 
-    /// Found in review: detection skipped a byte-order mark and quotes around the column names
+    /// detection skipped a byte-order mark and quotes around the column names
     /// and chose this reader, which then refused the header ("unknown column '\u{feff}t_s'").
     #[test]
     fn a_byte_order_mark_and_quoted_names_are_a_header_like_any_other() {
@@ -639,7 +639,7 @@ mod tests {
         assert!(e.to_string().contains("unknown column '\"t_s'"), "{e}");
     }
 
-    /// Found in review: a line with too many fields was reported as having one more than
+    /// a line with too many fields was reported as having one more than
     /// expected, whatever it had.
     #[test]
     fn a_long_line_is_reported_with_its_real_field_count() {

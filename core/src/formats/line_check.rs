@@ -4,7 +4,7 @@
 //! The server checks every uploaded recording in full while it streams in (a malformed file is
 //! refused before anything is registered), but the check keeps only the number of samples and
 //! the first and last time. Converting nine sensor values per line that nobody reads was ~40 %
-//! of the server's CPU during a 24-hour upload (`perf`, session 5) on a machine whose two cores
+//! of the server's CPU during a 24-hour upload (`perf`) on a machine whose two cores
 //! the upload fills. Here the buffer is classified 64 bytes at a time (the safe `wide` crate:
 //! SSE2 compares and `movemask`; the workspace forbids `unsafe`), the plain-decimal grammar is
 //! checked on the resulting bit masks for every line of the block at once, and only each

@@ -18,7 +18,7 @@
 //! from ~1 200 to ~815 per line. Session 5: a line with 512 bytes ahead in the buffer reads its
 //! fields from that window with masked field starts (see [`FIELD_START_LIMIT`]), one bounds
 //! check per line instead of two per field: 548 M → 533 M instructions on the same slice, the
-//! parse ~745 → ~697 per line (`bench --child same`). Also tried in session 4: a per-column field shape (integer
+//! parse ~745 → ~697 per line (`bench --child same`). Also tried: a per-column field shape (integer
 //! digits, dot, decimals, learnt from the column's last field; 89–100 % of fields repeat it)
 //! checked with one 8-byte load and word operations, digits converted by Lemire's method, the
 //! next field's start taken from the shape rather than from the loaded bytes. Bit-identical,
@@ -30,7 +30,7 @@
 //! eight bytes per `u64` — both per field (digit counting and Lemire's 8-digit conversion;
 //! its chain from one field's end to the next field's start is longer than the byte loop's)
 //! and per line (bit maps of `,` `.` `-`, then fields by bit tricks; ~2× the
-//! instructions of the byte loop). Also real SIMD through the safe `wide` crate (session 3):
+//! instructions of the byte loop). Also real SIMD through the safe `wide` crate:
 //! five 16-byte compares + `movemask` give the line's `,` `.` `-` `\n` and digit masks, the
 //! field ends and dots come out of the masks, and each field's integer and fraction parts are
 //! converted branch-free by Lemire's method from 8-byte loads — every field independent of the

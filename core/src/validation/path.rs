@@ -509,7 +509,7 @@ mod tests {
     }
 
     /// docs/validation.md: every error names the JSON path of the value — a misspelt field
-    /// too, not only the values `validate` checks (found in review: serde's "unknown field …
+    /// too, not only the values `validate` checks (serde's "unknown field …
     /// at line 13 column 4" named no path, and the server's 422 issue had no `field`).
     #[test]
     fn json_errors_name_the_json_path() {

@@ -140,7 +140,7 @@ pub struct ResultDocument {
 #[cfg(test)]
 mod tests {
     /// Every `GET …/result` re-parses the stored report: with serde_json's default float parser
-    /// a number could come back one unit in the last place off (found in review:
+    /// a number could come back one unit in the last place off (e.g.
     /// 10.091666666666667 read as 10.091666666666669), so the server's document was not
     /// `rotometer analyze --json`'s. The workspace enables serde_json's `float_roundtrip`; this
     /// holds it to that, on the two values seen and on 200 000 random doubles.

@@ -385,7 +385,7 @@ mod tests {
     }
 
     /// docs/server.md: the 422 issue's `field` is the JSON path of the value — for a misspelt
-    /// field too (found in review: serde's refusal of `duraton_s` gave an issue without `field`).
+    /// field too (serde's refusal of `duraton_s` gave an issue without `field`).
     #[test]
     fn a_refused_reference_path_names_the_json_path_of_the_field() {
         let text = r#"{"name": "x", "elements": [

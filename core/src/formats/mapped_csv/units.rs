@@ -146,7 +146,7 @@ mod tests {
         assert_eq!(normalise_unit_text("mG"), Some("mG"));
         assert_eq!(normalise_unit_text("mg"), Some("mg"));
         assert_eq!(normalise_unit_text("local_flux"), None);
-        // "G" is g for an accelerometer and gauss for a magnetometer (found in review: a
+        // "G" is g for an accelerometer and gauss for a magnetometer (a
         // magnetometer's "G" was read as g and the file refused).
         assert_eq!(normalise_unit_text("G"), Some("g"));
         assert_eq!(normalise_mag_unit_text("G"), Some("gauss"));
